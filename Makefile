@@ -1,0 +1,16 @@
+# The README's two commands. Both install what they need first (tools/bootstrap.sh).
+PY := .venv/bin/python
+
+.PHONY: env demo test lint
+
+env:
+	bash tools/bootstrap.sh
+
+demo: env
+	$(PY) tools/demo.py
+
+lint: env
+	$(PY) -m ruff check asyncdepth_plugin tools tests configs setup.py
+
+test: env lint
+	$(PY) -m pytest tests

@@ -1,0 +1,16 @@
+"""AsyncDepth for MMDetection3D: monocular 3D detectors with LiDAR from the past.
+
+Importing this package registers every component in the mmdet3d registries (configs do it
+with ``custom_imports = dict(imports=['asyncdepth_plugin'])``) and applies the
+compatibility shims of :mod:`asyncdepth_plugin.compat`.
+"""
+from . import (
+    compat,
+    datasets,  # noqa: F401  (registers DATASETS / TRANSFORMS)
+)
+from .registry_utils import registered_components
+from .version import __version__
+
+compat.apply_all()
+
+__all__ = ['__version__', 'registered_components']

@@ -1,0 +1,132 @@
+"""The command lines of ``tools/train.py`` and ``tools/test.py``.
+
+Same flags as mmdet3d's own tools (``--work-dir``, ``--resume``, ``--amp``,
+``--cfg-options``, ``--launcher``, ...), one Runner built from the config. The only
+addition: ``--launcher pytorch`` also works on CPU-only machines (gloo backend, see
+:func:`asyncdepth_plugin.compat.init_cpu_distributed`).
+"""
+import argparse
+import logging
+import os
+import os.path as osp
+
+from mmengine.config import Config, DictAction
+from mmengine.logging import print_log
+from mmengine.registry import RUNNERS
+from mmengine.runner import Runner
+
+from ..compat import init_cpu_distributed
+
+__all__ = ['parse_train_args', 'parse_test_args', 'build_runner', 'train_main', 'test_main']
+
+_CFG_OPTIONS_HELP = ('override settings of the config, key=value pairs merged into it, '
+                     'e.g. train_dataloader.batch_size=4 or key="[a,b]"')
+
+
+def _add_common(parser):
+    parser.add_argument('--work-dir', help='where logs and checkpoints go (default: '
+                        './work_dirs/<config name>)')
+    parser.add_argument('--cfg-options', nargs='+', action=DictAction, help=_CFG_OPTIONS_HELP)
+    parser.add_argument('--launcher', choices=['none', 'pytorch', 'slurm', 'mpi'],
+                        default='none', help='job launcher')
+    parser.add_argument('--local_rank', '--local-rank', type=int, default=0)
+
+
+def parse_train_args(argv=None):
+    """Parse ``tools/train.py`` arguments."""
+    parser = argparse.ArgumentParser(description='Train a 3D detector')
+    parser.add_argument('config', help='train config file path')
+    parser.add_argument('--amp', action='store_true', help='automatic mixed precision')
+    parser.add_argument('--sync_bn', choices=['none', 'torch', 'mmcv'], default='none',
+                        help='convert BatchNorm layers to SyncBatchNorm')
+    parser.add_argument('--auto-scale-lr', action='store_true',
+                        help='scale the learning rate with the total batch size')
+    parser.add_argument('--resume', nargs='?', type=str, const='auto',
+                        help='resume from this checkpoint, or without a value from the '
+                        'latest one in the work dir')
+    _add_common(parser)
+    args = parser.parse_args(argv)
+    os.environ.setdefault('LOCAL_RANK', str(args.local_rank))
+    return args
+
+
+def parse_test_args(argv=None):
+    """Parse ``tools/test.py`` arguments."""
+    parser = argparse.ArgumentParser(description='Test (and evaluate) a 3D detector')
+    parser.add_argument('config', help='test config file path')
+    parser.add_argument('checkpoint', help='checkpoint file')
+    _add_common(parser)
+    args = parser.parse_args(argv)
+    os.environ.setdefault('LOCAL_RANK', str(args.local_rank))
+    return args
+
+
+def _load_cfg(args):
+    if not osp.isfile(args.config):
+        raise FileNotFoundError(f'config file {args.config!r} not found')
+    cfg = Config.fromfile(args.config)
+    cfg.launcher = args.launcher
+    if args.cfg_options is not None:
+        cfg.merge_from_dict(args.cfg_options)
+    if args.work_dir is not None:
+        cfg.work_dir = args.work_dir
+    elif cfg.get('work_dir', None) is None:
+        cfg.work_dir = osp.join('./work_dirs', osp.splitext(osp.basename(args.config))[0])
+    init_cpu_distributed(cfg, args.launcher)
+    return cfg
+
+
+def _apply_train_args(cfg, args):
+    if args.amp:
+        if cfg.optim_wrapper.get('type', 'OptimWrapper') == 'AmpOptimWrapper':
+            print_log('AMP training is already enabled in your config.', logger='current',
+                      level=logging.WARNING)
+        else:
+            if cfg.optim_wrapper.get('type', 'OptimWrapper') != 'OptimWrapper':
+                raise ValueError('--amp needs optim_wrapper.type OptimWrapper, got '
+                                 f'{cfg.optim_wrapper.type!r}')
+            cfg.optim_wrapper.type = 'AmpOptimWrapper'
+            cfg.optim_wrapper.loss_scale = 'dynamic'
+    if args.sync_bn != 'none':
+        cfg.sync_bn = args.sync_bn
+    if args.auto_scale_lr:
+        if 'base_batch_size' not in cfg.get('auto_scale_lr', {}):
+            raise RuntimeError('--auto-scale-lr needs auto_scale_lr.base_batch_size in the '
+                               'config')
+        cfg.auto_scale_lr.enable = True
+    if args.resume == 'auto':
+        cfg.resume = True
+        cfg.load_from = None
+    elif args.resume is not None:
+        if not osp.isfile(args.resume):
+            raise FileNotFoundError(f'--resume checkpoint {args.resume!r} not found')
+        cfg.resume = True
+        cfg.load_from = args.resume
+    return cfg
+
+
+def build_runner(cfg):
+    """Build the Runner named by ``cfg.runner_type`` (default: mmengine's Runner)."""
+    if 'runner_type' not in cfg:
+        return Runner.from_cfg(cfg)
+    return RUNNERS.build(cfg)
+
+
+def train_main(argv=None):
+    """Entry point of ``tools/train.py``."""
+    args = parse_train_args(argv)
+    cfg = _apply_train_args(_load_cfg(args), args)
+    runner = build_runner(cfg)
+    runner.train()
+    return runner
+
+
+def test_main(argv=None):
+    """Entry point of ``tools/test.py``."""
+    args = parse_test_args(argv)
+    if not osp.isfile(args.checkpoint):
+        raise FileNotFoundError(f'checkpoint {args.checkpoint!r} not found')
+    cfg = _load_cfg(args)
+    cfg.load_from = args.checkpoint
+    runner = build_runner(cfg)
+    return runner.test()

@@ -1,0 +1,129 @@
+"""Compatibility shims for the pinned OpenMMLab stack, in one place.
+
+Each shim names the upstream problem it works around and when it can go. They are applied
+once, by :func:`apply_all`, when :mod:`asyncdepth_plugin` is imported (which every plugin
+config does through ``custom_imports``), so they are active before a Runner loads anything.
+"""
+import os
+
+import torch
+from mmengine.model import MMDistributedDataParallel
+from mmengine.registry import MODEL_WRAPPERS
+from mmengine.runner.checkpoint import CheckpointLoader
+
+__all__ = ['apply_all', 'load_trusted_local_checkpoint', 'init_cpu_distributed',
+           'register_config_package', 'AnyDeviceDistributedDataParallel']
+
+_applied = False
+
+
+def load_trusted_local_checkpoint(filename, map_location=None):
+    """Load a local mmengine checkpoint with ``weights_only=False``.
+
+    Upstream problem: mmengine 0.10.7 calls ``torch.load(filename)`` without
+    ``weights_only``; since torch 2.6 that defaults to True, and mmengine checkpoints
+    (``message_hub`` holds a ``HistoryBuffer``, numpy scalars, ...) then fail with
+    ``UnpicklingError: Unsupported global``. Resume and ``load_from`` both go through
+    this loader. Only for checkpoints you trust: unpickling runs code.
+    Remove when mmengine passes ``weights_only`` itself.
+
+    Args:
+        filename (str): Path to the checkpoint.
+        map_location (str | torch.device, optional): As in :func:`torch.load`.
+
+    Returns:
+        dict: The loaded checkpoint.
+    """
+    filename = os.path.expanduser(filename)
+    if not os.path.isfile(filename):
+        raise FileNotFoundError(f'checkpoint {filename!r} not found')
+    return torch.load(filename, map_location=map_location, weights_only=False)
+
+
+@MODEL_WRAPPERS.register_module()
+class AnyDeviceDistributedDataParallel(MMDistributedDataParallel):
+    """``MMDistributedDataParallel`` that also wraps a module living on the CPU.
+
+    Upstream problem: mmengine's Runner always passes ``device_ids=[LOCAL_RANK]``, which
+    torch's DDP rejects for CPU modules ("device_ids ... only work with ... GPU modules").
+    This wrapper drops ``device_ids`` when the module's parameters are on the CPU, so
+    ``--launcher pytorch`` trains with the gloo backend on CPU-only machines. On CUDA it
+    behaves exactly like ``MMDistributedDataParallel``. Remove when mmengine handles CPU
+    DDP itself.
+    """
+
+    def __init__(self, module, device_ids=None, **kwargs):
+        param = next(module.parameters(), None)
+        if param is not None and param.device.type == 'cpu':
+            device_ids = None
+        super().__init__(module=module, device_ids=device_ids, **kwargs)
+
+
+def init_cpu_distributed(cfg, launcher):
+    """Prepare a ``--launcher pytorch`` run on a machine without CUDA.
+
+    Upstream problem: mmengine's ``init_dist`` calls ``torch.cuda.set_device`` and uses
+    ``env_cfg.dist_cfg.backend`` (nccl in every base config), both unusable without CUDA.
+    Here the process group is created with gloo (the Runner then skips ``init_dist``
+    because one exists) and the DDP wrapper above is selected. Does nothing when CUDA is
+    available or when the run is not distributed.
+
+    Args:
+        cfg (mmengine.Config): The run's config, edited in place.
+        launcher (str): The ``--launcher`` value.
+
+    Returns:
+        bool: Whether the CPU path was taken.
+    """
+    if launcher == 'none' or torch.cuda.is_available():
+        return False
+    if launcher != 'pytorch':
+        raise RuntimeError(f'launcher {launcher!r} needs CUDA here; on CPU use '
+                           "--launcher pytorch (torchrun), which runs with gloo")
+    import torch.distributed as dist
+    if not dist.is_initialized():
+        timeout = cfg.get('env_cfg', {}).get('dist_cfg', {}).get('timeout', 1800)
+        import datetime
+        dist.init_process_group(backend='gloo',
+                                timeout=datetime.timedelta(seconds=timeout))
+    cfg.setdefault('model_wrapper_cfg', dict(type='AnyDeviceDistributedDataParallel'))
+    return True
+
+
+def register_config_package():
+    """Let configs inherit ours as ``asyncdepth_plugin::smoke/...py``.
+
+    Upstream problem: mmengine resolves ``package::path`` bases only for the packages in its
+    hard-coded ``MODULE2PACKAGE`` table. Adding this package there makes its shipped
+    ``.mim/configs`` reachable, once :mod:`asyncdepth_plugin` is imported (the tools in
+    ``tools/`` import it before reading a config). Remove when mmengine discovers packages.
+
+    Second problem: mmengine's ``get_installed_path`` guesses the package folder from the
+    distribution's location, which is wrong for editable installs (``pip install -e .``);
+    the wrapper answers with this package's own folder and defers to mmengine otherwise.
+    """
+    import mmengine.config.config as config_module
+    from mmengine.config import utils as config_utils
+    config_utils.MODULE2PACKAGE.setdefault('asyncdepth_plugin', 'asyncdepth_plugin')
+    upstream = config_module.get_installed_path
+    if getattr(upstream, '_asyncdepth_wrapped', False):
+        return
+
+    def get_installed_path(package):
+        if package == 'asyncdepth_plugin':
+            return os.path.dirname(os.path.abspath(__file__))
+        return upstream(package)
+
+    get_installed_path._asyncdepth_wrapped = True
+    config_module.get_installed_path = get_installed_path
+
+
+def apply_all():
+    """Apply every shim once (idempotent)."""
+    global _applied
+    if _applied:
+        return
+    CheckpointLoader.register_scheme(prefixes='', loader=load_trusted_local_checkpoint,
+                                     force=True)
+    register_config_package()
+    _applied = True

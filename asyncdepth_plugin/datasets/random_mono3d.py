@@ -1,0 +1,125 @@
+"""A dataset of generated monocular 3D scenes, for smoke runs without any data on disk.
+
+Every sample is a single camera image (H x W x 3, uint8, BGR) with boxes standing on a
+flat ground plane in the camera frame (x right, y down, z forward). Each box is painted
+as a filled rectangle over its projected 2D extent, so a detector can learn something in a
+few iterations. The same index always gives the same sample (seeded per index).
+
+The results dict handed to the pipeline holds what ``LoadImageFromFileMono3D`` and
+``LoadAnnotations3D`` would have produced, so the stock transforms that follow them
+(``RandomFlip3D``, ``Resize3D``, ``Pack3DDetInputs``, ...) run unchanged.
+"""
+import numpy as np
+import torch
+from mmdet3d.registry import DATASETS
+from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes
+from mmengine.dataset import BaseDataset
+
+__all__ = ['RandomMono3DDataset']
+
+# Mean (l, h, w) in metres per class, in the order of ``classes``; other classes get cars.
+_MEAN_LHW = {'car': (4.5, 1.6, 1.9), 'truck': (8.0, 3.2, 2.6), 'bus': (11.0, 3.3, 2.9),
+             'bicycle': (1.8, 1.3, 0.6), 'pedestrian': (0.8, 1.75, 0.7)}
+
+
+@DATASETS.register_module()
+class RandomMono3DDataset(BaseDataset):
+    """Generated single-camera scenes with 3D boxes.
+
+    Args:
+        num_samples (int): Number of samples. Defaults to 16.
+        img_shape (tuple[int, int]): (H, W) of the images. Defaults to (128, 224).
+        classes (tuple[str]): Class names. Defaults to ('car', 'pedestrian').
+        max_boxes (int): Largest number of boxes per image. Defaults to 4.
+        box_code_size (int): 7, or 9 to append a zero velocity as nuScenes heads expect.
+            Defaults to 9.
+        seed (int): Base seed; sample ``i`` uses ``seed + i``. Defaults to 0.
+        pipeline (list[dict]): Transforms after loading. Defaults to [].
+        test_mode (bool): Passed to ``BaseDataset``. Defaults to False.
+    """
+
+    def __init__(self, num_samples=16, img_shape=(128, 224), classes=('car', 'pedestrian'),
+                 max_boxes=4, box_code_size=9, seed=0, pipeline=(), test_mode=False):
+        if num_samples < 1:
+            raise ValueError(f'num_samples must be >= 1, got {num_samples}')
+        if box_code_size not in (7, 9):
+            raise ValueError(f'box_code_size must be 7 or 9, got {box_code_size}')
+        self.num_samples = int(num_samples)
+        self.img_hw = tuple(int(v) for v in img_shape)
+        self.max_boxes = int(max_boxes)
+        self.box_code_size = box_code_size
+        self.seed = int(seed)
+        super().__init__(metainfo=dict(classes=tuple(classes)), pipeline=list(pipeline),
+                         test_mode=test_mode, serialize_data=False)
+
+    def load_data_list(self):
+        return [dict(sample_idx=i) for i in range(self.num_samples)]
+
+    def _cam2img(self):
+        h, w = self.img_hw
+        f = 0.9 * w
+        return np.array([[f, 0, w / 2, 0], [0, f, h / 2, 0], [0, 0, 1, 0], [0, 0, 0, 1]],
+                        dtype=np.float64)
+
+    def get_data_info(self, idx):
+        """Generate sample ``idx``: the image and its annotations.
+
+        Returns:
+            dict: ``img`` (H, W, 3) uint8, ``img_shape``, ``ori_shape``, ``cam2img`` (4, 4),
+            ``gt_bboxes_3d`` (CameraInstance3DBoxes), ``gt_labels_3d`` (K,),
+            ``gt_bboxes`` (K, 4) xyxy pixels, ``gt_bboxes_labels`` (K,), ``centers_2d``
+            (K, 2), ``depths`` (K,), ``attr_labels`` (K,), ``box_type_3d``,
+            ``box_mode_3d``, ``sample_idx``.
+        """
+        rng = np.random.default_rng(self.seed + idx)
+        h, w = self.img_hw
+        cam2img = self._cam2img()
+        img = rng.integers(40, 90, size=(h, w, 3), dtype=np.uint8)
+        classes = self.metainfo['classes']
+        boxes, labels, rects, centers, depths = [], [], [], [], []
+        for _ in range(rng.integers(1, self.max_boxes + 1)):
+            label = int(rng.integers(len(classes)))
+            lhw = np.array(_MEAN_LHW.get(classes[label], _MEAN_LHW['car']))
+            lhw = lhw * rng.uniform(0.9, 1.1, size=3)
+            depth = rng.uniform(6.0, 30.0)
+            x = rng.uniform(-0.3, 0.3) * depth
+            # Camera 1.6 m above a flat ground: the box's bottom centre is at y = 1.6.
+            box = CameraInstance3DBoxes(
+                torch.tensor([[x, 1.6, depth, *lhw, rng.uniform(-np.pi, np.pi)]],
+                             dtype=torch.float32))
+            corners = box.corners[0].numpy()
+            uvz = corners @ cam2img[:3, :3].T
+            uv = uvz[:, :2] / uvz[:, 2:3]
+            x0, y0 = np.clip(uv.min(0), 0, [w - 1, h - 1])
+            x1, y1 = np.clip(uv.max(0), 0, [w - 1, h - 1])
+            c = box.gravity_center[0].numpy() @ cam2img[:3, :3].T
+            center = c[:2] / c[2]
+            if x1 - x0 < 2 or y1 - y0 < 2 or not (0 <= center[0] < w and 0 <= center[1] < h):
+                continue
+            colour = np.array([60 + 190 * (label + 1) / len(classes), 200, 255 - 40 * label])
+            img[int(y0):int(y1) + 1, int(x0):int(x1) + 1] = np.clip(colour, 0, 255)
+            boxes.append(box.tensor[0].numpy())
+            labels.append(label)
+            rects.append([x0, y0, x1, y1])
+            centers.append(center)
+            depths.append(c[2])
+        k = len(boxes)
+        box_arr = np.zeros((k, self.box_code_size), dtype=np.float32)
+        if k:
+            box_arr[:, :7] = np.stack(boxes)
+        return dict(
+            sample_idx=idx,
+            img=img,
+            img_shape=(h, w),
+            ori_shape=(h, w),
+            cam2img=cam2img.tolist(),
+            gt_bboxes_3d=CameraInstance3DBoxes(box_arr, box_dim=self.box_code_size),
+            gt_labels_3d=np.array(labels, dtype=np.int64),
+            gt_bboxes=np.array(rects, dtype=np.float32).reshape(k, 4),
+            gt_bboxes_labels=np.array(labels, dtype=np.int64),
+            centers_2d=np.array(centers, dtype=np.float32).reshape(k, 2),
+            depths=np.array(depths, dtype=np.float32),
+            attr_labels=np.zeros(k, dtype=np.int64),
+            box_type_3d=CameraInstance3DBoxes,
+            box_mode_3d=Box3DMode.CAM,
+        )

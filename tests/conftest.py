@@ -1,0 +1,28 @@
+import os
+import os.path as osp
+import subprocess
+import sys
+
+import pytest
+
+REPO = osp.dirname(osp.dirname(osp.abspath(__file__)))
+SMOKE_R101 = osp.join(REPO, 'configs', 'smoke',
+                      'fcos3d_r101-caffe-dcn_fpn_head-gn_1xb2-20it_random-mono3d.py')
+SMOKE_R18 = osp.join(REPO, 'configs', 'smoke', 'fcos3d_r18_fpn_head-gn_1xb2-20it_random-mono3d.py')
+
+
+def run_python(args, timeout, env=None, cwd=REPO):
+    """Run ``python args...`` in a fresh interpreter; fail the test with its output."""
+    full_env = dict(os.environ)
+    full_env.update(env or {})
+    proc = subprocess.run([sys.executable] + list(args), cwd=cwd, env=full_env,
+                          capture_output=True, text=True, timeout=timeout)
+    if proc.returncode != 0:
+        pytest.fail(f'{args} exited {proc.returncode}\n--- stdout\n{proc.stdout[-4000:]}'
+                    f'\n--- stderr\n{proc.stderr[-6000:]}')
+    return proc
+
+
+@pytest.fixture(scope='session')
+def repo_root():
+    return REPO
