@@ -39,8 +39,9 @@ def test_list_components_tool(repo_root):
 
 def test_configs_inherit_through_the_package_scope(tmp_path):
     """``asyncdepth_plugin::`` bases resolve to the shipped .mim/configs (editable or not)."""
-    import asyncdepth_plugin  # noqa: F401
     from mmengine.config import Config
+
+    import asyncdepth_plugin  # noqa: F401
     cfg = tmp_path / 'child.py'
     cfg.write_text("_base_ = ['asyncdepth_plugin::smoke/"
                    "fcos3d_r18_fpn_head-gn_1xb2-20it_random-mono3d.py']\n"

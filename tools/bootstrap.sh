@@ -38,7 +38,7 @@ say "3/5 pinned runtime dependencies"
 "${pip[@]}" -q -r "$req/runtime.txt" -r "$req/tests.txt"
 if ! "$venv/bin/python" -c "import mmcv.ops" 2>/dev/null; then
     say "4/5 mmcv 2.1.0 with ops: built from source against this torch."
-    say "    The first build compiles 77 C++ units and takes about 15 minutes on 2 cores;"
+    say "    The first build compiles 77 C++ units and took about 10 minutes on 2 cores here;"
     say "    pip caches the wheel, so later installs on this machine take seconds."
 fi
 MMCV_WITH_OPS=1 FORCE_CUDA=0 MAX_JOBS="${MAX_JOBS:-2}" \
