@@ -4,10 +4,9 @@ Importing this package registers every component in the mmdet3d registries (conf
 with ``custom_imports = dict(imports=['asyncdepth_plugin'])``) and applies the
 compatibility shims of :mod:`asyncdepth_plugin.compat`.
 """
-from . import (
-    compat,
-    datasets,  # noqa: F401  (registers DATASETS / TRANSFORMS)
-)
+from . import compat
+from . import datasets  # noqa: F401  (registers DATASETS)
+from . import evaluation  # noqa: F401  (registers METRICS)
 from .registry_utils import registered_components
 from .version import __version__
 

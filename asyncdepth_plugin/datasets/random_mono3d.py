@@ -8,12 +8,19 @@ few iterations. The same index always gives the same sample (seeded per index).
 The results dict handed to the pipeline holds what ``LoadImageFromFileMono3D`` and
 ``LoadAnnotations3D`` would have produced, so the stock transforms that follow them
 (``RandomFlip3D``, ``Resize3D``, ``Pack3DDetInputs``, ...) run unchanged.
+
+Frames: the LiDAR frame is the ego frame here (x forward, y left, z up, origin on the
+ground); the camera looks along ego x from 1.6 m above the ground. With ``info_file`` the
+dataset also writes its ground truth as an mmdet3d v2 info file, LiDAR-frame boxes, so
+that ``AsyncDepthDetMetric`` can evaluate predictions on it.
 """
 import numpy as np
 import torch
 from mmdet3d.registry import DATASETS
 from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes
 from mmengine.dataset import BaseDataset
+
+from ..utils import dump_atomic
 
 __all__ = ['RandomMono3DDataset']
 
@@ -34,12 +41,15 @@ class RandomMono3DDataset(BaseDataset):
         box_code_size (int): 7, or 9 to append a zero velocity as nuScenes heads expect.
             Defaults to 9.
         seed (int): Base seed; sample ``i`` uses ``seed + i``. Defaults to 0.
+        info_file (str, optional): If given, the ground truth of all samples is written
+            there (atomically) at construction. Defaults to None.
         pipeline (list[dict]): Transforms after loading. Defaults to [].
         test_mode (bool): Passed to ``BaseDataset``. Defaults to False.
     """
 
     def __init__(self, num_samples=16, img_shape=(128, 224), classes=('car', 'pedestrian'),
-                 max_boxes=4, box_code_size=9, seed=0, pipeline=(), test_mode=False):
+                 max_boxes=4, box_code_size=9, seed=0, info_file=None, pipeline=(),
+                 test_mode=False):
         if num_samples < 1:
             raise ValueError(f'num_samples must be >= 1, got {num_samples}')
         if box_code_size not in (7, 9):
@@ -51,6 +61,8 @@ class RandomMono3DDataset(BaseDataset):
         self.seed = int(seed)
         super().__init__(metainfo=dict(classes=tuple(classes)), pipeline=list(pipeline),
                          test_mode=test_mode, serialize_data=False)
+        if info_file is not None:
+            self.dump_infos(info_file)
 
     def load_data_list(self):
         return [dict(sample_idx=i) for i in range(self.num_samples)]
@@ -61,12 +73,42 @@ class RandomMono3DDataset(BaseDataset):
         return np.array([[f, 0, w / 2, 0], [0, f, h / 2, 0], [0, 0, 1, 0], [0, 0, 0, 1]],
                         dtype=np.float64)
 
+    @staticmethod
+    def _cam2lidar():
+        """(4, 4): camera axes to ego axes, camera 1.6 m above the ground."""
+        m = np.eye(4)
+        m[:3, :3] = [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]
+        m[2, 3] = 1.6
+        return m
+
+    def dump_infos(self, path):
+        """Write every sample's ground truth as an info file (temp file + rename)."""
+        cam2lidar = self._cam2lidar()
+        lidar2cam = np.linalg.inv(cam2lidar)
+        h, w = self.img_hw
+        data_list = []
+        for idx in range(self.num_samples):
+            info = self.get_data_info(idx)
+            boxes = info['gt_bboxes_3d']
+            lidar = boxes.convert_to(Box3DMode.LIDAR, correct_yaw=True,
+                                     rt_mat=torch.tensor(cam2lidar, dtype=torch.float32))
+            instances = [dict(bbox_3d=b[:7].tolist(), bbox_label_3d=int(lab), num_lidar_pts=1)
+                         for b, lab in zip(lidar.tensor.numpy(), info['gt_labels_3d'])]
+            data_list.append(dict(
+                sample_idx=idx, lidar_points=dict(lidar2ego=np.eye(4).tolist()),
+                images=dict(CAM_FRONT=dict(cam2img=info['cam2img'],
+                                           lidar2cam=lidar2cam.tolist(), height=h, width=w)),
+                instances=instances))
+        content = dict(metainfo=dict(classes=list(self.metainfo['classes'])),
+                       data_list=data_list)
+        dump_atomic(content, path, file_format='pkl')
+
     def get_data_info(self, idx):
         """Generate sample ``idx``: the image and its annotations.
 
         Returns:
             dict: ``img`` (H, W, 3) uint8, ``img_shape``, ``ori_shape``, ``cam2img`` (4, 4),
-            ``gt_bboxes_3d`` (CameraInstance3DBoxes), ``gt_labels_3d`` (K,),
+            ``lidar2cam`` (4, 4), ``gt_bboxes_3d`` (CameraInstance3DBoxes), ``gt_labels_3d`` (K,),
             ``gt_bboxes`` (K, 4) xyxy pixels, ``gt_bboxes_labels`` (K,), ``centers_2d``
             (K, 2), ``depths`` (K,), ``attr_labels`` (K,), ``box_type_3d``,
             ``box_mode_3d``, ``sample_idx``.
@@ -113,6 +155,7 @@ class RandomMono3DDataset(BaseDataset):
             img_shape=(h, w),
             ori_shape=(h, w),
             cam2img=cam2img.tolist(),
+            lidar2cam=np.linalg.inv(self._cam2lidar()).tolist(),
             gt_bboxes_3d=CameraInstance3DBoxes(box_arr, box_dim=self.box_code_size),
             gt_labels_3d=np.array(labels, dtype=np.int64),
             gt_bboxes=np.array(rects, dtype=np.float32).reshape(k, 4),

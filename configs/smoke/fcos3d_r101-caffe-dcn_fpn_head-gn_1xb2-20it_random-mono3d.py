@@ -27,14 +27,25 @@ train_dataloader = dict(
     sampler=dict(type='DefaultSampler', shuffle=True),
     dataset=dict(type='RandomMono3DDataset', num_samples=16, img_shape=img_shape,
                  classes=classes, pipeline=train_pipeline))
-val_dataloader = None
-val_cfg = None
-val_evaluator = None
-test_dataloader = None
-test_cfg = None
-test_evaluator = None
+# The test split writes its ground truth to info_file, which the metric reads.
+test_info_file = 'work_dirs/random-mono3d/infos_test.pkl'
+test_dataloader = dict(
+    _delete_=True,
+    batch_size=1,
+    num_workers=0,
+    persistent_workers=False,
+    drop_last=False,
+    sampler=dict(type='DefaultSampler', shuffle=False),
+    dataset=dict(type='RandomMono3DDataset', num_samples=8, img_shape=img_shape,
+                 classes=classes, seed=1000, info_file=test_info_file, test_mode=True,
+                 pipeline=test_pipeline))
+test_evaluator = dict(_delete_=True, type='AsyncDepthDetMetric', ann_file=test_info_file)
+val_dataloader = test_dataloader
+val_evaluator = test_evaluator
+val_cfg = dict(type='ValLoop')
+test_cfg = dict(type='TestLoop')
 
-train_cfg = dict(_delete_=True, type='IterBasedTrainLoop', max_iters=20)
+train_cfg = dict(_delete_=True, type='IterBasedTrainLoop', max_iters=20, val_interval=20)
 param_scheduler = [dict(type='LinearLR', start_factor=1.0 / 3, by_epoch=False, begin=0,
                         end=5)]
 default_hooks = dict(

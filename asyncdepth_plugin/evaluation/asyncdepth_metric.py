@@ -1,0 +1,226 @@
+"""``AsyncDepthDetMetric``: the paper's evaluation, for ``val_evaluator`` / ``test_evaluator``.
+
+Reads the ground truth from the info file, collects predictions from the model outputs
+(per camera for monocular detectors, per frame for multi-view ones), moves everything into
+each frame's ego frame, and hands arrays to :func:`evaluate_detections`.
+
+Info-file fields it reads, per frame of ``data_list``: ``sample_idx``; ``lidar_points.
+lidar2ego`` (4, 4); ``instances[*]`` with ``bbox_3d`` (LiDAR frame, bottom centre, 7),
+``bbox_label_3d`` (-1 for classes not evaluated) and ``num_lidar_pts``; for the camera
+field-of-view filter ``images[cam]`` with ``cam2img``, ``lidar2cam``, ``height``,
+``width``; for the localisation filter ``accurate_localization`` (bool, default True).
+"""
+import os.path as osp
+from collections import defaultdict
+
+import numpy as np
+import torch
+from mmdet3d.registry import METRICS
+from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
+from mmengine.evaluator import BaseMetric
+from mmengine.fileio import load
+from mmengine.logging import MMLogger, print_log
+
+from ..structures import transform_lidar_boxes
+from .camera_fov import boxes_visible_in_camera
+from .camera_merge import merge_camera_predictions
+from .detection_eval import DEFAULT_RANGES, evaluate_detections
+from .frame_boxes import FrameBoxes
+from .report import format_tables, save_report
+
+__all__ = ['AsyncDepthDetMetric']
+
+
+@METRICS.register_module()
+class AsyncDepthDetMetric(BaseMetric):
+    """Centre-distance AP by range, ATE/ASE/AOE and DS, as in the AsyncDepth paper.
+
+    Args:
+        ann_file (str): Info file (mmdet3d v2 format) of the evaluated split.
+        dist_ths (Sequence[float]): Matching thresholds. Defaults to (0.5, 1, 2, 4).
+        dist_th_tp (float): Threshold of the TP errors. Defaults to 2.0.
+        ranges (Sequence[tuple]): (name, lo, hi) buckets. Defaults to 0-30, 30-50, 0-50.
+        main_range (str): Headline bucket. Defaults to '0-50'.
+        empty_class (str): 'zero' (the authors') or 'nan'; see evaluate_detections.
+        camera_merge (dict): ``nms_thr``, ``score_thr``, ``max_num`` of the per-frame merge
+            of monocular predictions. Defaults to the authors' (0.05, 0.01, 500).
+        visible_camera (str, optional): Keep only ground truth and predictions visible in
+            this camera (Ithaca365: 'cam0'). Defaults to None.
+        only_accurate_localization (bool): Skip frames whose info says
+            ``accurate_localization: False`` (Ithaca365). Defaults to False.
+        output_dir (str, optional): Where metrics.json / metrics.md / PR curves go.
+            Defaults to ``<log dir>/asyncdepth_eval``.
+        plot_curves (bool): Write the precision-recall PNGs. Defaults to True.
+        method_name (str): Row label of the tables. Defaults to 'this run'.
+        collect_device (str): 'cpu' or 'gpu', for distributed collection.
+        prefix (str): Prefix of the logged metric names. Defaults to 'AsyncDepth'.
+    """
+    default_prefix = 'AsyncDepth'
+
+    def __init__(self, ann_file, dist_ths=(0.5, 1.0, 2.0, 4.0), dist_th_tp=2.0,
+                 ranges=DEFAULT_RANGES, main_range='0-50', empty_class='zero',
+                 camera_merge=dict(nms_thr=0.05, score_thr=0.01, max_num=500),
+                 visible_camera=None, only_accurate_localization=False, output_dir=None,
+                 plot_curves=True, method_name='this run', collect_device='cpu',
+                 prefix=None):
+        super().__init__(collect_device=collect_device, prefix=prefix)
+        self.ann_file = ann_file
+        self.eval_kwargs = dict(dist_ths=tuple(dist_ths), dist_th_tp=dist_th_tp,
+                                ranges=tuple(tuple(r) for r in ranges),
+                                main_range=main_range, empty_class=empty_class)
+        self.camera_merge = dict(camera_merge)
+        self.visible_camera = visible_camera
+        self.only_accurate_localization = only_accurate_localization
+        self.output_dir = output_dir
+        self.plot_curves = plot_curves
+        self.method_name = method_name
+
+    # ------------------------------------------------------------------ collection
+    def process(self, data_batch, data_samples):
+        """Keep each sample's predictions (moved to CPU) with what is needed to place them.
+
+        Args:
+            data_batch (dict): Unused.
+            data_samples (Sequence[dict]): Model outputs with ``pred_instances_3d``
+                (``bboxes_3d``, ``scores_3d``, ``labels_3d``), ``sample_idx`` and, for
+                camera-frame boxes, ``lidar2cam``.
+        """
+        for ds in data_samples:
+            pred = ds['pred_instances_3d']
+            boxes = pred['bboxes_3d']
+            if isinstance(boxes, CameraInstance3DBoxes):
+                kind = 'camera'
+                if 'lidar2cam' not in ds:
+                    raise KeyError(f'sample {ds.get("sample_idx")}: camera-frame predictions '
+                                   'need the lidar2cam meta key (Pack3DDetInputs meta_keys)')
+            elif isinstance(boxes, LiDARInstance3DBoxes):
+                kind = 'lidar'
+            else:
+                raise TypeError(f'sample {ds.get("sample_idx")}: unsupported box type '
+                                f'{type(boxes).__name__}')
+            self.results.append(dict(
+                sample_idx=ds['sample_idx'], kind=kind,
+                boxes=boxes.tensor.detach().cpu()[:, :7].numpy(),
+                scores=pred['scores_3d'].detach().cpu().numpy(),
+                labels=pred['labels_3d'].detach().cpu().numpy(),
+                lidar2cam=np.asarray(ds.get('lidar2cam', np.eye(4)), dtype=np.float64)))
+
+    # ------------------------------------------------------------------ evaluation
+    def _frame_filters(self, info, lidar2ego):
+        """Per-frame box filter (ego-frame LiDARInstance3DBoxes -> bool mask) or None."""
+        if self.visible_camera is None:
+            return None
+        cam = info.get('images', {}).get(self.visible_camera)
+        if cam is None:
+            raise KeyError(f'frame {info["sample_idx"]}: no camera {self.visible_camera!r} '
+                           f'in the info file {self.ann_file}')
+        ego2cam = np.asarray(cam['lidar2cam']) @ np.linalg.inv(lidar2ego)
+
+        def visible(boxes_ego):
+            if len(boxes_ego) == 0:
+                return np.zeros(0, dtype=bool)
+            return boxes_visible_in_camera(boxes_ego.corners.numpy(), ego2cam, cam['cam2img'],
+                                           (cam['height'], cam['width']))
+        return visible
+
+    def _gt_frame(self, info, lidar2ego, keep):
+        inst = [i for i in info.get('instances', []) if i['bbox_label_3d'] >= 0]
+        boxes = np.array([i['bbox_3d'] for i in inst], dtype=np.float64).reshape(-1, 7)
+        boxes = transform_lidar_boxes(boxes, lidar2ego)
+        ego = LiDARInstance3DBoxes(torch.as_tensor(boxes, dtype=torch.float32))
+        fb = FrameBoxes(token=str(info['sample_idx']), centers=ego.gravity_center.numpy(),
+                        sizes=boxes[:, 3:6], yaws=boxes[:, 6],
+                        labels=[i['bbox_label_3d'] for i in inst],
+                        num_pts=[int(i.get('num_lidar_pts', 1)) for i in inst])
+        return fb.select(keep(ego)) if keep is not None else fb
+
+    def _pred_frame(self, token, parts, lidar2ego, num_classes, keep):
+        cams = [p for p in parts if p['kind'] == 'camera']
+        lidars = [p for p in parts if p['kind'] == 'lidar']
+        if cams and lidars:
+            raise ValueError(f'frame {token}: both camera- and LiDAR-frame predictions')
+        if cams:
+            merged = merge_camera_predictions(
+                [dict(bboxes_3d=CameraInstance3DBoxes(torch.as_tensor(p['boxes'])),
+                      scores_3d=torch.as_tensor(p['scores']),
+                      labels_3d=torch.as_tensor(p['labels']),
+                      cam2ego=lidar2ego @ np.linalg.inv(p['lidar2cam'])) for p in cams],
+                num_classes=num_classes, **self.camera_merge)
+            ego = merged['bboxes_3d']
+            scores, labels = merged['scores_3d'].numpy(), merged['labels_3d'].numpy()
+            boxes = ego.tensor.numpy().astype(np.float64)
+        else:
+            if len(lidars) > 1:
+                raise ValueError(f'frame {token}: {len(lidars)} LiDAR-frame prediction sets')
+            boxes = transform_lidar_boxes(lidars[0]['boxes'], lidar2ego)
+            scores, labels = lidars[0]['scores'], lidars[0]['labels']
+            ego = LiDARInstance3DBoxes(torch.as_tensor(boxes, dtype=torch.float32))
+        fb = FrameBoxes(token=token, centers=ego.gravity_center.numpy(), sizes=boxes[:, 3:6],
+                        yaws=boxes[:, 6], labels=labels, scores=scores)
+        return fb.select(keep(ego)) if keep is not None else fb
+
+    def build_frames(self, results):
+        """Ground truth and predictions of the evaluated frames, in their ego frames.
+
+        Returns:
+            tuple[list[FrameBoxes], list[FrameBoxes]]: (ground truth, predictions).
+        """
+        if not osp.isfile(self.ann_file):
+            raise FileNotFoundError(f'info file {self.ann_file!r} not found')
+        infos = {info['sample_idx']: info for info in load(self.ann_file)['data_list']}
+        classes = self.dataset_meta['classes']
+        by_frame = defaultdict(list)
+        for r in results:
+            if r['sample_idx'] not in infos:
+                raise KeyError(f'prediction for sample {r["sample_idx"]}, which is not in '
+                               f'{self.ann_file}')
+            by_frame[r['sample_idx']].append(r)
+        gts, preds, skipped = [], [], 0
+        for idx, parts in by_frame.items():
+            info = infos[idx]
+            if self.only_accurate_localization and not info.get('accurate_localization', True):
+                skipped += 1
+                continue
+            lidar2ego = np.asarray(info['lidar_points']['lidar2ego'], dtype=np.float64)
+            keep = self._frame_filters(info, lidar2ego)
+            gts.append(self._gt_frame(info, lidar2ego, keep))
+            preds.append(self._pred_frame(str(idx), parts, lidar2ego, len(classes), keep))
+        if len(by_frame) < len(infos):
+            print_log(f'AsyncDepthDetMetric: {len(by_frame)} of {len(infos)} frames of '
+                      f'{self.ann_file} have predictions; evaluating those only',
+                      logger='current')
+        if skipped:
+            print_log(f'AsyncDepthDetMetric: {skipped} frames without accurate localisation '
+                      'skipped', logger='current')
+        return gts, preds
+
+    def compute_metrics(self, results):
+        """Evaluate, write the report files, and return the logged scalars.
+
+        Returns:
+            dict[str, float]: ``mAP``, ``ATE``, ``ASE``, ``AOE``, ``DS`` of the main range,
+            ``mAP_<range>`` per range, and ``<class>_AP_<range>`` per class and range.
+        """
+        classes = list(self.dataset_meta['classes'])
+        gts, preds = self.build_frames(results)
+        res = evaluate_detections(gts, preds, classes, **self.eval_kwargs)
+        out_dir = self.output_dir or self._default_output_dir()
+        files = save_report(res, classes, out_dir, method=self.method_name,
+                            plot=self.plot_curves)
+        print_log('\n' + format_tables(res, classes, self.method_name), logger='current')
+        print_log(f'AsyncDepthDetMetric: report written to {files["markdown"]} and '
+                  f'{files["json"]}', logger='current')
+        out = {k: v for k, v in res['main'].items() if k != 'range'}
+        for r, v in res['mAP'].items():
+            out[f'mAP_{r}'] = v
+        for r, per_class in res['mAP_class'].items():
+            for c, v in per_class.items():
+                out[f'{c}_AP_{r}'] = v
+        return out
+
+    @staticmethod
+    def _default_output_dir():
+        logger = MMLogger.get_current_instance()
+        log_file = getattr(logger, 'log_file', None)
+        base = osp.dirname(log_file) if log_file else '.'
+        return osp.join(base, 'asyncdepth_eval')

@@ -1,0 +1,36 @@
+"""Writing files so that no reader ever sees half of one: write a temp file, then rename."""
+import os
+import os.path as osp
+import tempfile
+
+import mmengine
+
+__all__ = ['atomic_write', 'dump_atomic']
+
+
+def atomic_write(path, write):
+    """Create ``path`` through ``write(fileobj)`` on a temp file in the same folder + rename.
+
+    On any error (or interruption) the temp file is removed and ``path`` is untouched.
+
+    Args:
+        path (str): Destination.
+        write (Callable[[BinaryIO], None]): Writes the content into the binary file object.
+    """
+    d = osp.dirname(osp.abspath(path))
+    os.makedirs(d, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=d, prefix='.' + osp.basename(path) + '.', suffix='.tmp')
+    try:
+        with os.fdopen(fd, 'wb') as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        if osp.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def dump_atomic(obj, path, file_format=None):
+    """``mmengine.dump`` through :func:`atomic_write` (format from the suffix by default)."""
+    fmt = file_format or osp.splitext(path)[1].lstrip('.')
+    atomic_write(path, lambda f: mmengine.dump(obj, f, file_format=fmt))

@@ -1,0 +1,203 @@
+"""Per-camera merging, the FOV filter, and the registered metric end to end."""
+import json
+
+import mmengine
+import numpy as np
+import pytest
+import torch
+from mmdet3d.registry import METRICS
+from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes, LiDARInstance3DBoxes
+from PIL import Image
+
+from asyncdepth_plugin.evaluation import (
+    boxes_visible_in_camera,
+    camera_boxes_to_ego,
+    merge_camera_predictions,
+)
+from asyncdepth_plugin.structures import transform_lidar_boxes
+
+
+def rot_z(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+# ego (x fwd, y left, z up) <- camera (x right, y down, z fwd), looking along ego x
+CAM_AXES = np.array([[0, 0, 1], [-1, 0, 0], [0, -1, 0]], dtype=float)
+
+
+def cam2ego_of(yaw, t=(1.5, 0.0, 1.6)):
+    m = np.eye(4)
+    m[:3, :3] = rot_z(yaw) @ CAM_AXES
+    m[:3, 3] = t
+    return m
+
+
+def nearest_corner_error(a, b):
+    """Max over corners of a of the distance to the nearest corner of b; (8, 3) each."""
+    d = np.linalg.norm(a[:, None] - b[None], axis=-1)
+    return d.min(1).max()
+
+
+@pytest.mark.parametrize('cam_yaw', [0.0, np.pi / 3, -2.0, np.pi])
+def test_camera_boxes_to_ego_moves_every_corner(cam_yaw):
+    boxes = CameraInstance3DBoxes(torch.tensor([[2.0, 1.2, 15.0, 4.2, 1.6, 1.9, 0.4],
+                                                [-3.0, 1.0, 8.0, 0.8, 1.7, 0.6, -2.5]]))
+    cam2ego = cam2ego_of(cam_yaw)
+    ego = camera_boxes_to_ego(boxes, cam2ego)
+    assert isinstance(ego, LiDARInstance3DBoxes)
+    for i in range(2):
+        c_cam = boxes.corners[i].numpy().astype(float)
+        expected = c_cam @ cam2ego[:3, :3].T + cam2ego[:3, 3]
+        assert nearest_corner_error(expected, ego.corners[i].numpy()) < 1e-4
+
+
+def test_transform_lidar_boxes_round_trip_and_yaw():
+    boxes = np.array([[5.0, 2.0, -1.0, 4.0, 2.0, 1.5, 0.3]])
+    lidar2ego = np.eye(4)
+    lidar2ego[:3, :3] = rot_z(np.pi)  # Lyft LIDAR_TOP is yawed 180 degrees from ego
+    lidar2ego[:3, 3] = [1.0, 0.0, 1.8]
+    ego = transform_lidar_boxes(boxes, lidar2ego)
+    np.testing.assert_allclose(ego[0, :3], [-4.0, -2.0, 0.8], atol=1e-9)
+    assert np.isclose(np.cos(ego[0, 6] - (0.3 + np.pi)), 1.0)
+    back = transform_lidar_boxes(ego, np.linalg.inv(lidar2ego))
+    np.testing.assert_allclose(back[:, :6], boxes[:, :6], atol=1e-9)
+    assert np.isclose(np.cos(back[0, 6] - 0.3), 1.0)
+    assert boxes[0, 0] == 5.0  # input untouched
+    with pytest.raises(ValueError, match='shape'):
+        transform_lidar_boxes(np.zeros((2, 5)), lidar2ego)
+
+
+def test_merge_removes_cross_camera_duplicates_per_class():
+    car = CameraInstance3DBoxes(torch.tensor([[0.0, 1.5, 20.0, 4.0, 1.5, 1.8, 0.0]]))
+    # the same car seen by a second camera yawed 30 degrees: express it in that camera
+    cam_a, cam_b = cam2ego_of(0.0), cam2ego_of(np.pi / 6)
+    car_in_b = car.convert_to(Box3DMode.LIDAR, rt_mat=torch.tensor(cam_a, dtype=torch.float32),
+                              correct_yaw=True)
+    # LiDAR-type box in ego -> camera b: back through inv(cam_b)
+    ego2b = torch.tensor(np.linalg.inv(cam_b), dtype=torch.float32)
+    car_b = car_in_b.convert_to(Box3DMode.CAM, rt_mat=ego2b, correct_yaw=True)
+    per_camera = [
+        dict(bboxes_3d=car, scores_3d=torch.tensor([0.9]), labels_3d=torch.tensor([0]),
+             cam2ego=cam_a),
+        dict(bboxes_3d=CameraInstance3DBoxes(torch.cat([car_b.tensor, car_b.tensor,
+                                                        car_b.tensor])),
+             scores_3d=torch.tensor([0.6, 0.5, 0.005]), labels_3d=torch.tensor([0, 1, 1]),
+             cam2ego=cam_b),
+    ]
+    out = merge_camera_predictions(per_camera, num_classes=2)
+    # car: the two copies overlap -> the 0.9 one stays; pedestrian-labelled copy is another
+    # class -> kept; the 0.005 one is under the 0.01 score threshold.
+    assert sorted(out['scores_3d'].tolist()) == pytest.approx([0.5, 0.9])
+    assert sorted(out['labels_3d'].tolist()) == [0, 1]
+    i = int(torch.argmax(out['scores_3d']))
+    np.testing.assert_allclose(out['bboxes_3d'].gravity_center[i, :2].numpy(), [21.5, 0.0],
+                               atol=1e-4)
+    capped = merge_camera_predictions(per_camera, num_classes=2, max_num=1)
+    assert len(capped['scores_3d']) == 1 and capped['scores_3d'][0] == pytest.approx(0.9)
+    empty = merge_camera_predictions([], num_classes=2)
+    assert len(empty['bboxes_3d']) == 0
+
+
+def test_fov_rule():
+    cam2img = np.array([[500.0, 0, 320], [0, 500.0, 240], [0, 0, 1]])
+    ego2cam = np.linalg.inv(cam2ego_of(0.0, t=(0.0, 0.0, 0.0)))
+    boxes = LiDARInstance3DBoxes(torch.tensor([
+        [10.0, 0.0, -1.0, 4.0, 2.0, 1.5, 0.0],    # ahead: visible
+        [-10.0, 0.0, -1.0, 4.0, 2.0, 1.5, 0.0],   # behind
+        [10.0, 60.0, -1.0, 4.0, 2.0, 1.5, 0.0],   # far outside the image on the left
+        [0.5, 0.0, -1.0, 4.0, 2.0, 1.5, 0.0],     # straddles the camera plane
+    ]))
+    vis = boxes_visible_in_camera(boxes.corners.numpy(), ego2cam, cam2img, (480, 640))
+    assert vis.tolist() == [True, False, False, False]
+
+
+# ---------------------------------------------------------------- the registered metric
+def _write_infos(path, cam2ego_front):
+    lidar2ego = np.eye(4)
+    lidar2ego[:3, :3] = rot_z(np.pi)
+    lidar2ego[:3, 3] = [1.0, 0.0, 1.8]
+    lidar2cam = np.linalg.inv(cam2ego_front) @ lidar2ego
+    cam = dict(cam2img=[[500.0, 0, 320], [0, 500.0, 240], [0, 0, 1]],
+               lidar2cam=lidar2cam.tolist(), height=480, width=640)
+    # boxes in the LiDAR frame (x points backwards in ego): ego x = 1 - lidar x
+    frames = []
+    for k in range(2):
+        inst = [dict(bbox_3d=[-10.0 - 5 * k, 1.0, -1.8, 4.0, 1.8, 1.5, 0.2], bbox_label_3d=0,
+                     num_lidar_pts=30),
+                dict(bbox_3d=[-40.0, -2.0, -1.8, 0.8, 0.7, 1.7, 1.0], bbox_label_3d=1,
+                     num_lidar_pts=4),
+                dict(bbox_3d=[20.0, 0.0, -1.8, 4.0, 1.8, 1.5, 0.0], bbox_label_3d=0,
+                     num_lidar_pts=50),  # behind the ego: not in the front camera
+                dict(bbox_3d=[-12.0, 8.0, -1.8, 4.0, 1.8, 1.5, 0.0], bbox_label_3d=-1,
+                     num_lidar_pts=50)]  # a class that is not evaluated
+        frames.append(dict(sample_idx=k, lidar_points=dict(lidar2ego=lidar2ego.tolist()),
+                           images=dict(CAM_FRONT=cam), instances=inst))
+    mmengine.dump(dict(metainfo=dict(classes=['car', 'pedestrian']), data_list=frames), path)
+    return frames, lidar2ego, lidar2cam
+
+
+def test_metric_mono_and_lidar_predictions(tmp_path):
+    front = cam2ego_of(0.0, t=(1.5, 0.0, 1.6))
+    ann = str(tmp_path / 'infos.pkl')
+    frames, lidar2ego, lidar2cam = _write_infos(ann, front)
+    metric = METRICS.build(dict(type='AsyncDepthDetMetric', ann_file=ann,
+                                output_dir=str(tmp_path / 'eval'), visible_camera='CAM_FRONT'))
+    metric.dataset_meta = dict(classes=('car', 'pedestrian'))
+    samples = []
+    for f in frames:
+        gt = np.array([i['bbox_3d'] for i in f['instances'] if i['bbox_label_3d'] >= 0])
+        labels = [i['bbox_label_3d'] for i in f['instances'] if i['bbox_label_3d'] >= 0]
+        lidar_boxes = LiDARInstance3DBoxes(torch.tensor(gt, dtype=torch.float32))
+        cam_boxes = lidar_boxes.convert_to(Box3DMode.CAM, correct_yaw=True,
+                                           rt_mat=torch.tensor(lidar2cam, dtype=torch.float32))
+        samples.append(dict(sample_idx=f['sample_idx'], lidar2cam=lidar2cam.tolist(),
+                            pred_instances_3d=dict(
+                                bboxes_3d=cam_boxes,
+                                scores_3d=torch.tensor([0.9, 0.8, 0.7]),
+                                labels_3d=torch.tensor(labels))))
+    metric.process({}, samples)
+    out = metric.evaluate(size=len(samples))
+    # the box behind the ego is filtered out of GT and predictions alike (not visible in
+    # CAM_FRONT); the two visible ones are perfect -> AP 1 in 0-50 for both classes
+    assert out['AsyncDepth/mAP'] == pytest.approx(1.0)
+    assert out['AsyncDepth/ATE'] == pytest.approx(0.0, abs=1e-4)
+    assert out['AsyncDepth/car_AP_0-30'] == pytest.approx(1.0)
+    assert out['AsyncDepth/pedestrian_AP_30-50'] == pytest.approx(1.0)
+    res = json.load(open(tmp_path / 'eval' / 'metrics.json'))
+    assert res['num_gt']['0-50'] == {'car': 2, 'pedestrian': 2}
+    md = (tmp_path / 'eval' / 'metrics.md').read_text()
+    assert '| Method | mAP | car 0-30 | car 30-50 | car 0-50 | pedestrian 0-30' in md
+    png = Image.open(tmp_path / 'eval' / 'pr_car_0-50.png')
+    assert png.size[0] > 100
+
+    # the same frames predicted in the LiDAR frame (a multi-view detector), no FOV filter:
+    # now the box behind counts; predict it 1.5 m off -> car AP at 0.5/1 m drops
+    metric = METRICS.build(dict(type='AsyncDepthDetMetric', ann_file=ann, plot_curves=False,
+                                output_dir=str(tmp_path / 'eval2')))
+    metric.dataset_meta = dict(classes=('car', 'pedestrian'))
+    samples = []
+    for f in frames:
+        gt = np.array([i['bbox_3d'] for i in f['instances'] if i['bbox_label_3d'] >= 0])
+        gt[2, 0] += 1.5
+        samples.append(dict(sample_idx=f['sample_idx'], pred_instances_3d=dict(
+            bboxes_3d=LiDARInstance3DBoxes(torch.tensor(gt, dtype=torch.float32)),
+            scores_3d=torch.tensor([0.9, 0.8, 0.7]), labels_3d=torch.tensor([0, 1, 0]))))
+    metric.process({}, samples)
+    out = metric.evaluate(size=len(samples))
+    res = json.load(open(tmp_path / 'eval2' / 'metrics.json'))
+    assert res['num_gt']['0-50']['car'] == 4
+    assert res['AP']['0-50']['car']['4.0'] == pytest.approx(1.0)
+    assert res['AP']['0-50']['car']['0.5'] < 0.9
+    assert out['AsyncDepth/pedestrian_AP_0-50'] == pytest.approx(1.0)
+
+
+def test_metric_names_missing_inputs(tmp_path):
+    metric = METRICS.build(dict(type='AsyncDepthDetMetric', ann_file=str(tmp_path / 'no.pkl')))
+    metric.dataset_meta = dict(classes=('car', ))
+    with pytest.raises(KeyError, match='lidar2cam'):
+        metric.process({}, [dict(sample_idx=0, pred_instances_3d=dict(
+            bboxes_3d=CameraInstance3DBoxes(torch.zeros(0, 7)), scores_3d=torch.zeros(0),
+            labels_3d=torch.zeros(0, dtype=torch.long)))])
+    with pytest.raises(FileNotFoundError, match='no.pkl'):
+        metric.compute_metrics([])
