@@ -1,0 +1,217 @@
+"""Generate a SynthTown dataset on disk, atomically and resumably.
+
+Work happens in ``OUT.partial/``: each drive (scene) writes its sensor files, then its
+table rows as a shard (written last, atomically: a shard means the drive is complete).
+Re-running with the same arguments after an interruption keeps the complete drives. When
+all drives are done the tables are merged and ``OUT.partial`` is renamed to ``OUT``: a
+reader never sees a half-written dataset.
+"""
+import json
+import multiprocessing as mp
+import os
+import os.path as osp
+import shutil
+import time
+from collections import Counter
+
+import numpy as np
+from tqdm import tqdm
+
+from ..utils import atomic_write
+from .ithaca_format import ITHACA_VERSION, PLACE_SPACING, ithaca_global_tables, ithaca_scene_rows
+from .lyft_format import LYFT_VERSION, lyft_global_tables, lyft_scene_rows
+from .presets import get_preset
+from .simulate import simulate_frame
+from .world import SynthTown
+
+__all__ = ['generate_dataset', 'dataset_root']
+
+_WORLD = None   # per worker process
+
+
+def dataset_root(out_dir, fmt):
+    """Folder of the tables' data_path: ``OUT/v1.01-train`` (Lyft) or ``OUT`` (Ithaca365)."""
+    return osp.join(out_dir, LYFT_VERSION) if fmt == 'lyft' else out_dir
+
+
+def _init_worker(seed, preset_name, fmt, cut):
+    global _WORLD
+    _WORLD = SynthTown(seed, get_preset(preset_name), fmt, cut)
+
+
+def _write_into(base):
+    def write_file(rel, data):
+        path = osp.join(base, rel)
+        os.makedirs(osp.dirname(path), exist_ok=True)
+        with open(path, 'wb') as f:
+            f.write(data)
+        return len(data)
+    return write_file
+
+
+def _run_drive(args):
+    """Simulate and write one drive; returns (index, shard path, number of frames)."""
+    idx, work = args
+    world = _WORLD
+    trav = world.traversals[idx]
+    times, arcs = world.frame_times(trav)
+    frames = [simulate_frame(world, trav, k, t, s) for k, (t, s) in enumerate(zip(times, arcs))]
+    base = dataset_root(work, world.fmt)
+    write = _write_into(base)
+    if world.fmt == 'lyft':
+        rows = lyft_scene_rows(world, trav, frames, write)
+    else:
+        rows = ithaca_scene_rows(world, trav, frames, arcs, write)
+    shard = osp.join(work, '.shards', f'{idx:05d}.json')
+    text = json.dumps(rows, sort_keys=True)
+    atomic_write(shard, lambda f: f.write(text.encode()))
+    return idx, shard, len(frames)
+
+
+def _check_out_dir(out_dir, overwrite):
+    out_dir = osp.abspath(out_dir)
+    parent = osp.dirname(out_dir)
+    if osp.exists(out_dir) and not osp.isdir(out_dir):
+        raise FileExistsError(f'output {out_dir!r} exists and is not a folder')
+    if osp.isdir(out_dir) and os.listdir(out_dir) and not overwrite:
+        raise FileExistsError(f'output folder {out_dir!r} exists and is not empty; pass '
+                              '--overwrite to replace it')
+    if not osp.isdir(parent):
+        try:
+            os.makedirs(parent, exist_ok=True)
+        except OSError as e:
+            raise PermissionError(f'cannot create the parent folder of {out_dir!r}: {e}')
+    if not os.access(parent, os.W_OK):
+        raise PermissionError(f'output location {parent!r} is not writable')
+    return out_dir
+
+
+def generate_dataset(out_dir, preset='tiny', fmt='lyft', seed=0, overwrite=False, workers=1,
+                     region_cut_y=1000.0, progress=True, preview=False):
+    """Generate SynthTown in the Lyft or Ithaca365 layout.
+
+    Args:
+        out_dir (str): Destination; must not exist or be empty (unless ``overwrite``).
+        preset (str): 'tiny', 'demo' or 'bench'.
+        fmt (str): 'lyft' or 'ithaca365'.
+        seed (int): World seed; same seed and preset give byte-identical files.
+        overwrite (bool): Replace a non-empty ``out_dir``.
+        workers (int): Processes that simulate drives in parallel.
+        region_cut_y (float): y of the line between the two regions (Lyft).
+        progress (bool): Show a progress bar.
+        preview (bool): Also write PNGs under ``out_dir/preview``.
+
+    Returns:
+        dict: the summary: ``scenes``, ``frames``, ``traversals_per_route``, ``objects``
+        (annotations per class), ``bytes``, ``seconds``, ``root``.
+    """
+    p = get_preset(preset)
+    if fmt not in ('lyft', 'ithaca365'):
+        raise ValueError(f"format must be 'lyft' or 'ithaca365', got {fmt!r}")
+    if workers < 1:
+        raise ValueError(f'workers must be >= 1, got {workers}')
+    out_dir = _check_out_dir(out_dir, overwrite)
+    start = time.time()
+    work = out_dir + '.partial'
+    manifest = dict(preset=p.name, fmt=fmt, seed=int(seed), region_cut_y=float(region_cut_y),
+                    version=1)
+    man_path = osp.join(work, '.manifest.json')
+    if osp.isdir(work):
+        try:
+            same = json.load(open(man_path)) == manifest
+        except (OSError, ValueError):
+            same = False
+        if not same:
+            shutil.rmtree(work)
+    os.makedirs(osp.join(work, '.shards'), exist_ok=True)
+    atomic_write(man_path, lambda f: f.write(json.dumps(manifest).encode()))
+
+    _init_worker(seed, p.name, fmt, region_cut_y)
+    world = _WORLD
+    todo = [t.index for t in world.traversals
+            if not osp.isfile(osp.join(work, '.shards', f'{t.index:05d}.json'))]
+    total_frames = sum(len(world.frame_times(t)[0]) for t in world.traversals)
+    done_frames = total_frames - sum(len(world.frame_times(world.traversals[i])[0])
+                                     for i in todo)
+    bar = tqdm(total=total_frames, initial=done_frames, unit='frame', disable=not progress,
+               desc=f'SynthTown {p.name}/{fmt}')
+    jobs = [(i, work) for i in todo]
+    if workers == 1 or len(jobs) <= 1:
+        results = map(_run_drive, jobs)
+        pool = None
+    else:
+        pool = mp.get_context('fork').Pool(workers, initializer=_init_worker,
+                                           initargs=(seed, p.name, fmt, region_cut_y))
+        results = pool.imap_unordered(_run_drive, jobs)
+    try:
+        for _, _, n in results:
+            bar.update(n)
+    finally:
+        if pool is not None:
+            pool.terminate()
+        bar.close()
+
+    summary = _assemble(world, work)
+    if preview:
+        from .preview import write_previews
+        write_previews(world, work)
+    if osp.isdir(out_dir):
+        old = out_dir + '.old'
+        if osp.exists(old):
+            shutil.rmtree(old)
+        os.rename(out_dir, old)
+        os.rename(work, out_dir)
+        shutil.rmtree(old)
+    else:
+        os.rename(work, out_dir)
+    summary.update(seconds=round(time.time() - start, 1), root=dataset_root(out_dir, fmt))
+    return summary
+
+
+def _assemble(world, work):
+    """Merge the shards into the tables, write the global ones; remove the shards."""
+    fmt = world.fmt
+    base = dataset_root(work, fmt)
+    tables = {}
+    frames, nbytes = 0, 0
+    for t in world.traversals:
+        with open(osp.join(work, '.shards', f'{t.index:05d}.json')) as f:
+            rows = json.load(f)
+        nbytes += rows.pop('_bytes')
+        for name, part in rows.items():
+            tables.setdefault(name, []).extend(part)
+        frames += len(rows['sample'])
+    if fmt == 'lyft':
+        tables.update(lyft_global_tables(world, [r['token'] for r in tables['log']]))
+        table_dir = osp.join(base, LYFT_VERSION)
+        _write_map_png(osp.join(base, tables['map'][0]['filename']))
+        for split, region in (('train', 'north'), ('val', 'south')):
+            names = [s['name'] for s in tables['scene'] if s['name'].startswith(region)]
+            text = '\n'.join(names) + '\n'
+            atomic_write(osp.join(work, f'{split}.txt'), lambda f, t=text: f.write(t.encode()))
+    else:
+        num_places = int(np.ceil(world.routes[0].length / PLACE_SPACING)) + 1
+        tables.update(ithaca_global_tables(world, num_places))
+        table_dir = osp.join(base, ITHACA_VERSION)
+    os.makedirs(table_dir, exist_ok=True)
+    for name, rows in tables.items():
+        text = json.dumps(rows, indent=0, sort_keys=True)
+        nbytes += len(text)
+        atomic_write(osp.join(table_dir, f'{name}.json'), lambda f, t=text: f.write(t.encode()))
+    shutil.rmtree(osp.join(work, '.shards'))
+    os.remove(osp.join(work, '.manifest.json'))
+    cat_name = {c['token']: c['name'] for c in tables['category']}
+    inst_cat = {i['token']: cat_name[i['category_token']] for i in tables['instance']}
+    objects = Counter(inst_cat[a['instance_token']] for a in tables['sample_annotation'])
+    per_route = Counter(t.route for t in world.traversals)
+    return dict(scenes=len(tables['scene']), frames=frames,
+                traversals_per_route=dict(sorted(
+                    (world.routes[r].name, n) for r, n in per_route.items())),
+                objects=dict(sorted(objects.items())), bytes=nbytes)
+
+
+def _write_map_png(path):
+    from PIL import Image
+    os.makedirs(osp.dirname(path), exist_ok=True)
+    img = np.full((64, 64, 3), 255, dtype=np.uint8)
+    atomic_write(path, lambda f: Image.fromarray(img).save(f, format='PNG'))

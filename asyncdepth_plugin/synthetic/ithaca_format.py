@@ -1,0 +1,152 @@
+"""Writing drives in the Ithaca365 layout (``ROOT/v1.1/*.json`` + data files).
+
+The 13 nuScenes tables plus ``locations.json``, ``object_ann.json`` ([]) and
+``weather.json`` ([]). A scene is one drive of the whole route, named by its date. Every
+frame is a keyframe and its sample token is the LIDAR_TOP sample_data token. Every
+sample_data carries ``location_token`` (places every metre along the route, at most one
+frame of a drive per place) and ``bestpos`` (``field.pos_type.type`` >= 56: accurate;
+a few frames are not). LiDAR: 4-column float32. One annotation per instance (no tracks);
+``attribute_tokens`` is a single token string, as in the released data.
+"""
+import datetime
+
+import numpy as np
+
+from .tables_common import encode_jpeg, make_token, quat_wxyz, visibility_of, yaw_quat_wxyz
+
+__all__ = ['ITHACA_VERSION', 'ithaca_scene_rows', 'ithaca_global_tables', 'ITHACA_CLASSES',
+           'PLACE_SPACING']
+
+ITHACA_VERSION = 'v1.1'
+ITHACA_CLASSES = {'car': 'car', 'truck': 'truck', 'bus': 'bus', 'pedestrian': 'pedestrian',
+                  'bicycle': 'bicyclist'}
+ITHACA_CATEGORIES = ('car', 'truck', 'bus', 'pedestrian', 'motorcyclist', 'bicyclist')
+ITHACA_ATTRIBUTES = {'object_action_parked': 'vehicle.parked',
+                     'object_action_driving_straight_forward': 'vehicle.moving',
+                     'object_action_standing': 'pedestrian.standing',
+                     'object_action_walking': 'pedestrian.moving'}
+PLACE_SPACING = 1.0
+ACCURATE, INACCURATE = 56, 16   # NovAtel INS_RTKFIXED / SINGLE
+
+
+def _date(epoch):
+    return datetime.datetime.fromtimestamp(epoch, datetime.timezone.utc).strftime('%Y-%m-%d')
+
+
+def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
+    """Table rows of one drive (one scene), writing its sensor files.
+
+    Args:
+        world (SynthTown): The world (``ithaca365`` layout).
+        trav (Traversal): The drive.
+        frames (Iterable[FrameData]): Its keyframes, in order.
+        arclengths (np.ndarray): (K,) ego arclength of each keyframe (for the places).
+        write_file (Callable[[str, bytes], int]): Writes data relative to ROOT.
+
+    Returns:
+        dict[str, list[dict]]: rows per table name, and ``_bytes`` (int).
+    """
+    seed, rig = world.seed, world.rig
+    tok = lambda *p: make_token(seed, 'ithaca', *p)  # noqa: E731
+    date = _date(trav.start_time)
+    scene_tok, log_tok = tok('scene', trav.index), tok('log', trav.index)
+    rng = np.random.default_rng([trav.seed, 99])
+    rows = dict(calibrated_sensor=[], ego_pose=[], sample=[], sample_data=[],
+                sample_annotation=[], instance=[], scene=[], log=[])
+    calib = {}
+    for spec in [rig.lidar] + rig.cameras:
+        m = spec.lidar2ego if spec is rig.lidar else spec.cam2ego
+        calib[spec.name] = tok('calib', trav.index, spec.name)
+        rows['calibrated_sensor'].append(dict(
+            token=calib[spec.name], sensor_token=tok('sensor', spec.name),
+            translation=[float(v) for v in m[:3, 3]], rotation=quat_wxyz(m[:3, :3]),
+            camera_intrinsic=[] if spec is rig.lidar else spec.K.tolist()))
+    places = np.round(np.asarray(arclengths) / PLACE_SPACING).astype(int)
+    if len(np.unique(places)) != len(places):
+        raise RuntimeError(f'drive {trav.index}: two frames share a place; frames must be '
+                           f'more than {PLACE_SPACING} m apart')
+    per_sensor = {spec.name: [] for spec in [rig.lidar] + rig.cameras}
+    nbytes = 0
+    for fr, place in zip(frames, places):
+        ts = int(round((trav.start_time + fr.t) * 1e6))
+        lidar_sd = tok('sd', trav.index, fr.k, rig.lidar.name)
+        accurate = rng.random() >= 0.05
+        bestpos = dict(field=dict(pos_type=dict(type=ACCURATE if accurate else INACCURATE),
+                                  hgt_stdev=float(rng.uniform(0.01, 0.04) if accurate
+                                                  else rng.uniform(0.5, 2.0))))
+        rows['sample'].append(dict(token=lidar_sd, timestamp=ts, scene_token=scene_tok))
+        pose = dict(translation=[float(v) for v in fr.ego2global[:3, 3]],
+                    rotation=quat_wxyz(fr.ego2global[:3, :3]), timestamp=ts)
+        for spec in [rig.lidar] + rig.cameras:
+            sd_tok = tok('sd', trav.index, fr.k, spec.name)
+            pose_tok = tok('pose', trav.index, fr.k, spec.name)
+            rows['ego_pose'].append(dict(token=pose_tok, **pose))
+            if spec is rig.lidar:
+                fname = f'data/LIDAR_TOP/{date}/{fr.k:05d}.bin'
+                nbytes += write_file(fname, fr.points.tobytes())
+                extra = dict(fileformat='bin', width=0, height=0)
+            else:
+                fname = f'data/{spec.name}/{date}/{fr.k:05d}.jpg'
+                nbytes += write_file(fname, encode_jpeg(fr.images[spec.name]))
+                extra = dict(fileformat='jpg', width=spec.hw[1], height=spec.hw[0])
+            per_sensor[spec.name].append(dict(
+                token=sd_tok, sample_token=lidar_sd, ego_pose_token=pose_tok,
+                calibrated_sensor_token=calib[spec.name], filename=fname, timestamp=ts,
+                is_key_frame=True, location_token=tok('location', place), bestpos=bestpos,
+                **extra))
+        for b in fr.boxes:
+            ann_tok = tok('ann', trav.index, fr.k, b['uid'])
+            inst_tok = tok('instance', trav.index, fr.k, b['uid'])
+            centre = b['bottom'] + np.array([0.0, 0.0, b['size'][2] / 2])
+            l, w, h = (float(v) for v in b['size'])
+            attr = ITHACA_ATTRIBUTES.get(b['attribute'], '')
+            if b['cls'] == 'bicycle':
+                attr = 'cycle.with_rider'
+            rows['sample_annotation'].append(dict(
+                token=ann_tok, sample_token=lidar_sd, instance_token=inst_tok,
+                attribute_tokens=tok('attribute', attr) if attr else '',
+                visibility_token=visibility_of(b['num_pts']),
+                translation=[float(v) for v in centre], size=[w, l, h],
+                rotation=yaw_quat_wxyz(b['yaw']), num_lidar_pts=int(b['num_pts']),
+                num_radar_pts=0, prev='', next=''))
+            rows['instance'].append(dict(
+                token=inst_tok, category_token=tok('category', ITHACA_CLASSES[b['cls']]),
+                nbr_annotations=1, first_annotation_token=ann_tok,
+                last_annotation_token=ann_tok))
+    for i, row in enumerate(rows['sample']):
+        row['prev'] = rows['sample'][i - 1]['token'] if i else ''
+        row['next'] = rows['sample'][i + 1]['token'] if i + 1 < len(rows['sample']) else ''
+    for sd in per_sensor.values():
+        for i, row in enumerate(sd):
+            row['prev'] = sd[i - 1]['token'] if i else ''
+            row['next'] = sd[i + 1]['token'] if i + 1 < len(sd) else ''
+        rows['sample_data'] += sd
+    rows['scene'].append(dict(
+        token=scene_tok, name=date, description=f'SynthTown commute on {date}',
+        log_token=log_tok, nbr_samples=len(rows['sample']),
+        first_sample_token=rows['sample'][0]['token'],
+        last_sample_token=rows['sample'][-1]['token']))
+    rows['log'].append(dict(token=log_tok, logfile=date, vehicle='synthtown-ithaca',
+                            date_captured=date, location='synthtown-ithaca'))
+    rows['_bytes'] = nbytes
+    return rows
+
+
+def ithaca_global_tables(world, num_places):
+    """category, attribute, visibility, sensor, map, locations, object_ann, weather."""
+    seed, rig = world.seed, world.rig
+    tok = lambda *p: make_token(seed, 'ithaca', *p)  # noqa: E731
+    attrs = sorted(set(ITHACA_ATTRIBUTES.values()) | {'cycle.with_rider'})
+    return dict(
+        category=[dict(token=tok('category', c), name=c, description=c)
+                  for c in ITHACA_CATEGORIES],
+        attribute=[dict(token=tok('attribute', a), name=a, description=a) for a in attrs],
+        visibility=[dict(token=str(i), level=lvl, description=f'visibility {lvl}')
+                    for i, lvl in enumerate(['v0-40', 'v40-60', 'v60-80', 'v80-100'], 1)],
+        sensor=[dict(token=tok('sensor', s.name), channel=s.name,
+                     modality='lidar' if s is rig.lidar else 'camera')
+                for s in [rig.lidar] + rig.cameras],
+        map=[],
+        locations=[dict(token=tok('location', p), description=f'place {p} m along the route')
+                   for p in range(num_places)],
+        object_ann=[], weather=[])
