@@ -11,13 +11,14 @@ SMOKE_R101 = osp.join(REPO, 'configs', 'smoke',
 SMOKE_R18 = osp.join(REPO, 'configs', 'smoke', 'fcos3d_r18_fpn_head-gn_1xb2-20it_random-mono3d.py')
 
 
-def run_python(args, timeout, env=None, cwd=REPO):
-    """Run ``python args...`` in a fresh interpreter; fail the test with its output."""
+def run_python(args, timeout, env=None, cwd=REPO, check=True):
+    """Run ``python args...`` in a fresh interpreter; with ``check``, fail the test (with
+    its output) unless it exits 0."""
     full_env = dict(os.environ)
     full_env.update(env or {})
     proc = subprocess.run([sys.executable] + list(args), cwd=cwd, env=full_env,
                           capture_output=True, text=True, timeout=timeout)
-    if proc.returncode != 0:
+    if check and proc.returncode != 0:
         pytest.fail(f'{args} exited {proc.returncode}\n--- stdout\n{proc.stdout[-4000:]}'
                     f'\n--- stderr\n{proc.stderr[-6000:]}')
     return proc
@@ -26,3 +27,21 @@ def run_python(args, timeout, env=None, cwd=REPO):
 @pytest.fixture(scope='session')
 def repo_root():
     return REPO
+
+
+@pytest.fixture(scope='session')
+def synthtown_lyft(tmp_path_factory):
+    """SynthTown tiny, seed 0, in the Lyft layout (generated once per test session)."""
+    from asyncdepth_plugin.synthetic import generate_dataset
+    out = str(tmp_path_factory.mktemp('synthtown') / 'lyft')
+    summary = generate_dataset(out, preset='tiny', fmt='lyft', seed=0, progress=False)
+    return out, summary
+
+
+@pytest.fixture(scope='session')
+def synthtown_ithaca(tmp_path_factory):
+    """SynthTown tiny, seed 0, in the Ithaca365 layout."""
+    from asyncdepth_plugin.synthetic import generate_dataset
+    out = str(tmp_path_factory.mktemp('synthtown') / 'ithaca365')
+    summary = generate_dataset(out, preset='tiny', fmt='ithaca365', seed=0, progress=False)
+    return out, summary

@@ -13,14 +13,15 @@ import os.path as osp
 import shutil
 import time
 from collections import Counter
+from dataclasses import asdict
 
 import numpy as np
 from tqdm import tqdm
 
 from ..utils import atomic_write
-from .ithaca_format import ITHACA_VERSION, PLACE_SPACING, ithaca_global_tables, ithaca_scene_rows
+from .ithaca_format import ITHACA_VERSION, ithaca_global_tables, ithaca_scene_rows
 from .lyft_format import LYFT_VERSION, lyft_global_tables, lyft_scene_rows
-from .presets import get_preset
+from .presets import Preset, get_preset
 from .simulate import simulate_frame
 from .world import SynthTown
 
@@ -34,9 +35,9 @@ def dataset_root(out_dir, fmt):
     return osp.join(out_dir, LYFT_VERSION) if fmt == 'lyft' else out_dir
 
 
-def _init_worker(seed, preset_name, fmt, cut):
+def _init_worker(seed, preset, fmt, cut):
     global _WORLD
-    _WORLD = SynthTown(seed, get_preset(preset_name), fmt, cut)
+    _WORLD = SynthTown(seed, preset, fmt, cut)
 
 
 def _write_into(base):
@@ -92,7 +93,7 @@ def generate_dataset(out_dir, preset='tiny', fmt='lyft', seed=0, overwrite=False
 
     Args:
         out_dir (str): Destination; must not exist or be empty (unless ``overwrite``).
-        preset (str): 'tiny', 'demo' or 'bench'.
+        preset (str | Preset): 'tiny', 'demo', 'bench', or a Preset.
         fmt (str): 'lyft' or 'ithaca365'.
         seed (int): World seed; same seed and preset give byte-identical files.
         overwrite (bool): Replace a non-empty ``out_dir``.
@@ -105,7 +106,7 @@ def generate_dataset(out_dir, preset='tiny', fmt='lyft', seed=0, overwrite=False
         dict: the summary: ``scenes``, ``frames``, ``traversals_per_route``, ``objects``
         (annotations per class), ``bytes``, ``seconds``, ``root``.
     """
-    p = get_preset(preset)
+    p = preset if isinstance(preset, Preset) else get_preset(preset)
     if fmt not in ('lyft', 'ithaca365'):
         raise ValueError(f"format must be 'lyft' or 'ithaca365', got {fmt!r}")
     if workers < 1:
@@ -113,8 +114,8 @@ def generate_dataset(out_dir, preset='tiny', fmt='lyft', seed=0, overwrite=False
     out_dir = _check_out_dir(out_dir, overwrite)
     start = time.time()
     work = out_dir + '.partial'
-    manifest = dict(preset=p.name, fmt=fmt, seed=int(seed), region_cut_y=float(region_cut_y),
-                    version=1)
+    manifest = dict(preset=json.loads(json.dumps(asdict(p))), fmt=fmt, seed=int(seed),
+                    region_cut_y=float(region_cut_y), version=1)
     man_path = osp.join(work, '.manifest.json')
     if osp.isdir(work):
         try:
@@ -126,7 +127,7 @@ def generate_dataset(out_dir, preset='tiny', fmt='lyft', seed=0, overwrite=False
     os.makedirs(osp.join(work, '.shards'), exist_ok=True)
     atomic_write(man_path, lambda f: f.write(json.dumps(manifest).encode()))
 
-    _init_worker(seed, p.name, fmt, region_cut_y)
+    _init_worker(seed, p, fmt, region_cut_y)
     world = _WORLD
     todo = [t.index for t in world.traversals
             if not osp.isfile(osp.join(work, '.shards', f'{t.index:05d}.json'))]
@@ -141,7 +142,7 @@ def generate_dataset(out_dir, preset='tiny', fmt='lyft', seed=0, overwrite=False
         pool = None
     else:
         pool = mp.get_context('fork').Pool(workers, initializer=_init_worker,
-                                           initargs=(seed, p.name, fmt, region_cut_y))
+                                           initargs=(seed, p, fmt, region_cut_y))
         results = pool.imap_unordered(_run_drive, jobs)
     try:
         for _, _, n in results:
@@ -190,7 +191,7 @@ def _assemble(world, work):
             text = '\n'.join(names) + '\n'
             atomic_write(osp.join(work, f'{split}.txt'), lambda f, t=text: f.write(t.encode()))
     else:
-        num_places = int(np.ceil(world.routes[0].length / PLACE_SPACING)) + 1
+        num_places = int(np.ceil(world.routes[0].length / world.preset.place_spacing)) + 1
         tables.update(ithaca_global_tables(world, num_places))
         table_dir = osp.join(base, ITHACA_VERSION)
     os.makedirs(table_dir, exist_ok=True)

@@ -2,10 +2,11 @@
 
 The 13 nuScenes tables plus ``locations.json``, ``object_ann.json`` ([]) and
 ``weather.json`` ([]). A scene is one drive of the whole route, named by its date. Every
-frame is a keyframe and its sample token is the LIDAR_TOP sample_data token. Every
-sample_data carries ``location_token`` (places every metre along the route, at most one
-frame of a drive per place) and ``bestpos`` (``field.pos_type.type`` >= 56: accurate;
-a few frames are not). LiDAR: 4-column float32. One annotation per instance (no tracks);
+frame is a keyframe and its sample token is the LIDAR_TOP sample_data token. Keyframes are
+taken at fixed places along the route (every ``preset.place_spacing`` metres), so every
+sample_data carries the ``location_token`` of its place, shared by all drives, one frame
+per drive per place; and ``bestpos`` (``field.pos_type.type`` >= 56: accurate; a few
+frames are not). LiDAR: 4-column float32. One annotation per instance (no tracks);
 ``attribute_tokens`` is a single token string, as in the released data.
 """
 import datetime
@@ -14,8 +15,7 @@ import numpy as np
 
 from .tables_common import encode_jpeg, make_token, quat_wxyz, visibility_of, yaw_quat_wxyz
 
-__all__ = ['ITHACA_VERSION', 'ithaca_scene_rows', 'ithaca_global_tables', 'ITHACA_CLASSES',
-           'PLACE_SPACING']
+__all__ = ['ITHACA_VERSION', 'ithaca_scene_rows', 'ithaca_global_tables', 'ITHACA_CLASSES']
 
 ITHACA_VERSION = 'v1.1'
 ITHACA_CLASSES = {'car': 'car', 'truck': 'truck', 'bus': 'bus', 'pedestrian': 'pedestrian',
@@ -25,7 +25,6 @@ ITHACA_ATTRIBUTES = {'object_action_parked': 'vehicle.parked',
                      'object_action_driving_straight_forward': 'vehicle.moving',
                      'object_action_standing': 'pedestrian.standing',
                      'object_action_walking': 'pedestrian.moving'}
-PLACE_SPACING = 1.0
 ACCURATE, INACCURATE = 56, 16   # NovAtel INS_RTKFIXED / SINGLE
 
 
@@ -40,7 +39,8 @@ def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
         world (SynthTown): The world (``ithaca365`` layout).
         trav (Traversal): The drive.
         frames (Iterable[FrameData]): Its keyframes, in order.
-        arclengths (np.ndarray): (K,) ego arclength of each keyframe (for the places).
+        arclengths (np.ndarray): (K,) ego arclength of each keyframe: multiples of the
+            preset's place spacing.
         write_file (Callable[[str, bytes], int]): Writes data relative to ROOT.
 
     Returns:
@@ -61,10 +61,9 @@ def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
             token=calib[spec.name], sensor_token=tok('sensor', spec.name),
             translation=[float(v) for v in m[:3, 3]], rotation=quat_wxyz(m[:3, :3]),
             camera_intrinsic=[] if spec is rig.lidar else spec.K.tolist()))
-    places = np.round(np.asarray(arclengths) / PLACE_SPACING).astype(int)
+    places = np.round(np.asarray(arclengths) / world.preset.place_spacing).astype(int)
     if len(np.unique(places)) != len(places):
-        raise RuntimeError(f'drive {trav.index}: two frames share a place; frames must be '
-                           f'more than {PLACE_SPACING} m apart')
+        raise RuntimeError(f'drive {trav.index}: two frames share a place')
     per_sensor = {spec.name: [] for spec in [rig.lidar] + rig.cameras}
     nbytes = 0
     for fr, place in zip(frames, places):
@@ -147,6 +146,7 @@ def ithaca_global_tables(world, num_places):
                      modality='lidar' if s is rig.lidar else 'camera')
                 for s in [rig.lidar] + rig.cameras],
         map=[],
-        locations=[dict(token=tok('location', p), description=f'place {p} m along the route')
+        locations=[dict(token=tok('location', p),
+                        description=f'{p * world.preset.place_spacing:g} m along the route')
                    for p in range(num_places)],
         object_ann=[], weather=[])

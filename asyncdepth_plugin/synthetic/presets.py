@@ -23,6 +23,8 @@ class Preset:
         lidar_range (float): LiDAR range limit in metres.
         traffic_density (float): Scale of the number of transient objects.
         annotation_range (float): Objects within this xy distance of the ego are annotated.
+        place_spacing (float): Ithaca365 keyframes are taken at fixed places along the
+            route, this far apart, so every drive has a frame at every place.
     """
     name: str
     routes_per_region: int
@@ -37,13 +39,15 @@ class Preset:
     lidar_range: float
     traffic_density: float = 1.0
     annotation_range: float = 60.0
+    place_spacing: float = 2.0
 
 
 PRESETS = {
     # for tests: seconds on one core, a few MB
     'tiny': Preset('tiny', routes_per_region=1, route_length=90.0, traversals=3, frame_hz=2.5,
                    lyft_img_hw=(96, 114), ithaca_img_hw=(72, 114), lyft_beams=16,
-                   ithaca_beams=24, azimuth_steps=360, lidar_range=60.0),
+                   ithaca_beams=24, azimuth_steps=360, lidar_range=60.0,
+                   place_spacing=4.0),
     # the README demo: enough frames for a model to learn something in minutes
     'demo': Preset('demo', routes_per_region=1, route_length=200.0, traversals=5,
                    frame_hz=5.0, lyft_img_hw=(128, 153), ithaca_img_hw=(120, 192),

@@ -147,21 +147,30 @@ class SynthTown:
         return out
 
     # ------------------------------------------------------------------ driving
-    def frame_times(self, trav):
-        """Times (s from the drive's start) of the keyframes, and the ego arclengths."""
-        route = self.routes[trav.route]
-        dt = 1.0 / self.preset.frame_hz
+    def ego_arclength(self, trav, t):
+        """Ego arclength at time(s) t: mean speed with a slow speed variation."""
         omega = 2 * np.pi / 12.0
-        times, ss = [], []
-        t = 0.0
-        while True:
-            s = trav.s_start + trav.speed * t + trav.speed_amp / omega * np.sin(omega * t)
-            if s > route.length - 6.0:
-                break
-            times.append(t)
-            ss.append(s)
-            t += dt
-        return np.array(times), np.array(ss)
+        return trav.s_start + trav.speed * t + trav.speed_amp / omega * np.sin(omega * t)
+
+    def frame_times(self, trav):
+        """Keyframe times (s from the drive's start) and ego arclengths, (K,) each.
+
+        Lyft: every ``1 / frame_hz`` seconds. Ithaca365: when the ego passes the places
+        ``p * place_spacing`` along the route, so every drive has a frame at every place.
+        """
+        end = self.routes[trav.route].length - 6.0
+        t_end = (end - trav.s_start) / (trav.speed - trav.speed_amp)
+        if self.fmt == 'lyft':
+            times = np.arange(0.0, t_end, 1.0 / self.preset.frame_hz)
+            ss = self.ego_arclength(trav, times)
+            keep = ss <= end
+            return times[keep], ss[keep]
+        grid = np.linspace(0.0, t_end, int(t_end * 200) + 2)
+        s_grid = self.ego_arclength(trav, grid)          # increasing: speed > amplitude
+        sp = self.preset.place_spacing
+        places = np.arange(np.ceil(trav.s_start / sp), np.floor(end / sp) + 1) * sp
+        times = np.interp(places, s_grid, grid)
+        return times, places
 
     def ego2global(self, trav, s):
         """(4, 4) ego pose at arclength s: on the road surface, pitch and roll following it."""

@@ -1,0 +1,104 @@
+"""A reader of Ithaca365's nuScenes-style tables (``ROOT/v1.1/*.json``).
+
+The official devkit is not on PyPI and its newest commit fails at construction, so the
+project reads the tables itself. Only what the converters need: the tables, a token
+index, ``sample['data']`` (channel -> sample_data token) and ``sample['anns']``, poses and
+calibrations, and the Ithaca365 extras: ``location_token`` and ``bestpos`` on every
+sample_data, ``locations.json``.
+"""
+import json
+import os.path as osp
+from collections import defaultdict
+
+__all__ = ['Ithaca365Tables', 'ACCURATE_POS_TYPE']
+
+ACCURATE_POS_TYPE = 56  # bestpos.field.pos_type.type >= 56: accurate localisation
+TABLES = ('attribute', 'calibrated_sensor', 'category', 'ego_pose', 'instance', 'log', 'map',
+          'sample', 'sample_annotation', 'sample_data', 'scene', 'sensor', 'visibility',
+          'locations')
+OPTIONAL = ('object_ann', 'weather')
+
+
+class Ithaca365Tables:
+    """The tables of one Ithaca365 release folder.
+
+    Args:
+        dataroot (str): Dataset root; tables in ``dataroot/version``, file names of
+            sample_data relative to ``dataroot``.
+        version (str): Table folder name. Defaults to 'v1.1'.
+
+    Raises:
+        FileNotFoundError: naming a missing table file.
+        ValueError: naming a table file that is not valid JSON.
+    """
+
+    def __init__(self, dataroot, version='v1.1'):
+        self.dataroot, self.version = dataroot, version
+        table_dir = osp.join(dataroot, version)
+        if not osp.isdir(table_dir):
+            raise FileNotFoundError(f'Ithaca365 table folder {table_dir!r} not found')
+        self.tables = {}
+        for name in TABLES + OPTIONAL:
+            path = osp.join(table_dir, f'{name}.json')
+            if not osp.isfile(path):
+                if name in OPTIONAL:
+                    self.tables[name] = []
+                    continue
+                raise FileNotFoundError(f'Ithaca365 table {path!r} not found')
+            try:
+                with open(path) as f:
+                    self.tables[name] = json.load(f)
+            except ValueError as e:
+                raise ValueError(f'Ithaca365 table {path!r} is not valid JSON: {e}') from e
+        self._index = {name: {row['token']: row for row in rows}
+                       for name, rows in self.tables.items() if rows and 'token' in rows[0]}
+        sensor_channel = {s['token']: s['channel'] for s in self.tables['sensor']}
+        calib_channel = {c['token']: sensor_channel[c['sensor_token']]
+                         for c in self.tables['calibrated_sensor']}
+        for s in self.tables['sample']:
+            s['data'], s['anns'] = {}, []
+        for sd in self.tables['sample_data']:
+            sd['channel'] = calib_channel[sd['calibrated_sensor_token']]
+            if sd.get('is_key_frame', True):
+                self.get('sample', sd['sample_token'])['data'][sd['channel']] = sd['token']
+        for ann in self.tables['sample_annotation']:
+            self.get('sample', ann['sample_token'])['anns'].append(ann['token'])
+        cat = {c['token']: c['name'] for c in self.tables['category']}
+        for ann in self.tables['sample_annotation']:
+            ann['category_name'] = cat[self.get('instance', ann['instance_token'])
+                                       ['category_token']]
+        self._by_location = defaultdict(list)
+        for sd in self.tables['sample_data']:
+            if sd['channel'] == 'LIDAR_TOP' and sd.get('location_token'):
+                self._by_location[sd['location_token']].append(sd['token'])
+
+    def __getattr__(self, name):
+        tables = self.__dict__.get('tables', {})
+        if name in tables:
+            return tables[name]
+        raise AttributeError(name)
+
+    def get(self, table, token):
+        """The row of ``table`` with ``token``; KeyError naming both if absent."""
+        try:
+            return self._index[table][token]
+        except KeyError:
+            raise KeyError(f'no {table} row with token {token!r} in '
+                           f'{osp.join(self.dataroot, self.version)}') from None
+
+    def lidar_of(self, sample):
+        """The LIDAR_TOP sample_data row of a sample (sample tokens are not sd tokens)."""
+        return self.get('sample_data', sample['data']['LIDAR_TOP'])
+
+    @staticmethod
+    def is_accurate(sample_data):
+        """Whether the frame's localisation is accurate (bestpos pos_type >= 56)."""
+        return sample_data['bestpos']['field']['pos_type']['type'] >= ACCURATE_POS_TYPE
+
+    @staticmethod
+    def hgt_stdev(sample_data):
+        return float(sample_data['bestpos']['field']['hgt_stdev'])
+
+    def lidar_frames_at(self, location_token):
+        """LIDAR_TOP sample_data tokens of every drive's frame at a location."""
+        return list(self._by_location.get(location_token, []))

@@ -1,0 +1,177 @@
+"""SynthTown's geometry: recorded poses, LiDAR, cameras and annotations agree.
+
+Everything is read back from the generated files through the Lyft SDK; the world is
+regenerated from its seed only to know the true static surfaces and camera depths.
+"""
+import os.path as osp
+
+import numpy as np
+import pytest
+import torch
+from lyft_dataset_sdk.lyftdataset import LyftDataset
+from mmcv.ops import points_in_boxes_cpu
+from nuscenes.utils.geometry_utils import transform_matrix
+from pyquaternion import Quaternion
+
+from asyncdepth_plugin.synthetic import SynthTown, get_preset
+from asyncdepth_plugin.synthetic.scene import RayScene
+from asyncdepth_plugin.synthetic.sensors import render_camera
+
+
+@pytest.fixture(scope='module')
+def lyft(synthtown_lyft):
+    root = osp.join(synthtown_lyft[0], 'v1.01-train')
+    return LyftDataset(data_path=root, json_path=osp.join(root, 'v1.01-train'), verbose=False)
+
+
+@pytest.fixture(scope='module')
+def world():
+    return SynthTown(0, get_preset('tiny'), 'lyft')
+
+
+def sensor2global(lyft, sd_token):
+    sd = lyft.get('sample_data', sd_token)
+    pose = lyft.get('ego_pose', sd['ego_pose_token'])
+    cs = lyft.get('calibrated_sensor', sd['calibrated_sensor_token'])
+    ego2global = transform_matrix(pose['translation'], Quaternion(pose['rotation']))
+    s2e = transform_matrix(cs['translation'], Quaternion(cs['rotation']))
+    return ego2global @ s2e, ego2global, cs
+
+
+def scene_samples(lyft, name):
+    scene = next(s for s in lyft.scene if s['name'] == name)
+    out, tok = [], scene['first_sample_token']
+    while tok:
+        out.append(lyft.get('sample', tok))
+        tok = out[-1]['next']
+    return out
+
+
+def lidar_global(lyft, sample):
+    sd_tok = sample['data']['LIDAR_TOP']
+    path = lyft.get_sample_data_path(sd_tok)
+    pts = np.fromfile(path, dtype=np.float32).reshape(-1, 5)
+    l2g, e2g, _ = sensor2global(lyft, sd_tok)
+    return pts, pts[:, :3].astype(np.float64) @ l2g[:3, :3].T + l2g[:3, 3], e2g
+
+
+def gt_boxes_global(lyft, sample):
+    boxes = []
+    for tok in sample['anns']:
+        a = lyft.get('sample_annotation', tok)
+        w, l, h = a['size']
+        yaw = Quaternion(a['rotation']).yaw_pitch_roll[0]
+        x, y, z = a['translation']
+        boxes.append([x, y, z - h / 2, l, w, h, yaw])
+    return np.array(boxes, dtype=np.float64).reshape(-1, 7)
+
+
+def in_boxes(points, boxes, margin=0.0):
+    """(P,) whether a point is inside any box (boxes bottom-centred, yaw only)."""
+    ref = points[:1, :3].copy() if len(points) else np.zeros((1, 3))
+    b = boxes.copy()
+    b[:, :3] -= ref
+    b[:, 2] -= margin
+    b[:, 3:6] += 2 * margin
+    idx = points_in_boxes_cpu(torch.tensor(points[None, :, :3] - ref, dtype=torch.float32),
+                              torch.tensor(b[None], dtype=torch.float32))[0].numpy()
+    return idx
+
+
+@pytest.mark.parametrize('frame', [5, 12])
+def test_static_points_of_two_drives_lie_on_the_same_surfaces(lyft, world, frame):
+    static = RayScene(world.static_scene())
+    a = scene_samples(lyft, 'north-0-drive00')[frame]
+    _, pts_a, e2g_a = lidar_global(lyft, a)
+    origin_a = sensor2global(lyft, a['data']['LIDAR_TOP'])[0][:3, 3]
+    # the frame of drive 1 closest to this one: same place, other traffic, other pose
+    b = min(scene_samples(lyft, 'north-0-drive01'),
+            key=lambda s: np.linalg.norm(lidar_global(lyft, s)[2][:2, 3] - e2g_a[:2, 3]))
+    _, pts_b, e2g_b = lidar_global(lyft, b)
+    origin_b = sensor2global(lyft, b['data']['LIDAR_TOP'])[0][:3, 3]
+    assert np.linalg.norm(e2g_a[:2, 3] - e2g_b[:2, 3]) < 3.0
+    assert not np.allclose(e2g_a, e2g_b)   # different pose (speed, lateral offset)
+    rng = np.random.default_rng(0)
+    for sample, pts, origin in ((a, pts_a, origin_a), (b, pts_b, origin_b)):
+        moving = in_boxes(pts, gt_boxes_global(lyft, sample), margin=0.3).max(1) > 0
+        sub = pts[~moving]
+        sub = sub[rng.choice(len(sub), size=min(2000, len(sub)), replace=False)]
+        # cast the beam through each recorded point against the true static world
+        rng_meas = np.linalg.norm(sub - origin, axis=1)
+        dirs = (sub - origin) / rng_meas[:, None]
+        hit = static.cast(np.broadcast_to(origin, sub.shape).copy(), dirs)
+        assert hit['hit'].mean() > 0.99
+        err = np.abs(hit['t'][hit['hit']] - rng_meas[hit['hit']])
+        # range noise is N(0, 1.5 cm): 99 % within 6 cm of the true static surface
+        assert np.quantile(err, 0.99) < 0.06, np.quantile(err, [0.5, 0.9, 0.99])
+
+
+def test_transient_objects_differ_between_drives_but_parked_cars_stay(lyft):
+    def objects(name):
+        out = {}
+        for s in scene_samples(lyft, name):
+            for tok in s['anns']:
+                a = lyft.get('sample_annotation', tok)
+                attrs = [lyft.get('attribute', t)['name'] for t in a['attribute_tokens']]
+                out.setdefault(a['instance_token'], (np.array(a['translation'][:2]), attrs))
+        return list(out.values())
+    d0, d1 = objects('north-0-drive00'), objects('north-0-drive01')
+    c1 = np.array([p for p, _ in d1])
+
+    def matched(p):
+        return np.linalg.norm(c1 - p, axis=1).min() < 0.05
+    same = [matched(p) for p, _ in d0]
+    # every object seen again at exactly the same place is a parked car of the static world
+    assert 0 < sum(same) < len(same) / 2
+    assert all('object_action_parked' in attrs for (p, attrs), m in zip(d0, same) if m)
+
+
+def test_num_lidar_pts_counts_the_scan_points_in_each_box(lyft):
+    for sample in scene_samples(lyft, 'south-0-drive02')[::5]:
+        _, pts, _ = lidar_global(lyft, sample)
+        boxes = gt_boxes_global(lyft, sample)
+        counts = (in_boxes(pts, boxes) > 0).sum(0)
+        recorded = [lyft.get('sample_annotation', t)['num_lidar_pts'] for t in sample['anns']]
+        assert counts.tolist() == recorded
+    assert max(recorded) > 10
+
+
+def test_projected_lidar_depth_matches_the_camera_ray_depth(lyft, world, synthtown_lyft):
+    name, k = 'north-0-drive01', 7
+    sample = scene_samples(lyft, name)[k]
+    trav = next(t for t in world.traversals if t.route == 0 and t.k == 1)
+    times, _ = world.frame_times(trav)
+    scene = world.ray_scene(trav, times[k])
+    _, pts, _ = lidar_global(lyft, sample)
+    checked = 0
+    for cam in ('CAM_FRONT', 'CAM_BACK_LEFT'):
+        c2g, _, cs = sensor2global(lyft, sample['data'][cam])
+        sd = lyft.get('sample_data', sample['data'][cam])
+        K = np.array(cs['camera_intrinsic'])
+        hw = (sd['height'], sd['width'])
+        _, depth = render_camera(scene, c2g, K, hw, trav.light)
+        g2c = np.linalg.inv(c2g)
+        pc = pts @ g2c[:3, :3].T + g2c[:3, 3]
+        pc = pc[pc[:, 2] > 1.0]
+        uv = pc @ K.T
+        uv = uv[:, :2] / uv[:, 2:3]
+        ok = (uv[:, 0] >= 0) & (uv[:, 0] < hw[1]) & (uv[:, 1] >= 0) & (uv[:, 1] < hw[0])
+        pc, uv = pc[ok], uv[ok]
+        assert len(pc) > 200
+        # 1. at the pixel: the rendered depth of the pixel each point falls in
+        z_pix = depth[uv[:, 1].astype(int), uv[:, 0].astype(int)]
+        assert np.median(np.abs(pc[:, 2] - z_pix) / pc[:, 2]) < 0.02
+        # 2. exactly: the camera ray through the projected point sees the point's depth,
+        # unless the point is hidden from the camera (LiDAR/camera parallax at edges)
+        rays = np.column_stack([uv, np.ones(len(uv))]) @ np.linalg.inv(K).T
+        norm = np.linalg.norm(rays, axis=1)
+        d = (rays / norm[:, None]) @ c2g[:3, :3].T
+        hit = scene.cast(np.broadcast_to(c2g[:3, 3], d.shape).copy(), d)
+        t_point = np.linalg.norm(pc, axis=1)          # the point lies on that ray
+        # the gap along the ray, projected on the surface normal: the point's distance to
+        # the surface the camera sees (depth differences blow up on grazing ground)
+        gap = np.abs(hit['t'] - t_point) * np.abs(np.einsum('ij,ij->i', hit['normal'], d))
+        assert np.median(gap) < 0.015 and np.mean(gap < 0.05) > 0.9, \
+            np.quantile(gap, [0.5, 0.9, 0.95])
+        checked += 1
+    assert checked == 2
