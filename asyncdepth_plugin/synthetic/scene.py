@@ -1,7 +1,8 @@
 """Triangle meshes of SynthTown and ray casting against them (trimesh + Embree).
 
 The static mesh (ground, roads, kerbs, sidewalks, markings, background objects) is built
-once per world; the traffic of one instant is a small second mesh. A ray's hit is the
+once per world, and so is its Embree acceleration structure; the traffic of one instant is
+a small second mesh. A ray's hit is the
 nearer of the two. Cameras and LiDAR use the same meshes and the same ray engine, so
 their geometry agrees by construction.
 
@@ -13,7 +14,7 @@ import trimesh
 from .objects import REFLECT
 from .terrain import KERB_HEIGHT, ROAD_HALF_WIDTH, SIDEWALK_OUTER
 
-__all__ = ['MeshBuilder', 'build_static_mesh', 'RayScene']
+__all__ = ['MeshBuilder', 'build_static_mesh', 'EmbreeMesh', 'RayScene']
 
 # unit cube corners and outward triangles (same as trimesh.creation.box)
 _UNIT = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
@@ -138,18 +139,52 @@ def build_static_mesh(routes, network, terrain, background, bounds, grid=2.5, rn
     return mb
 
 
+class EmbreeMesh:
+    """One triangle mesh in an Embree scene (embreex), queried for first hits.
+
+    Vertices are stored in float32 relative to the mesh's lower corner, so global
+    coordinates of a few kilometres keep sub-millimetre precision.
+
+    Args:
+        part (tuple): (mesh, colour, reflectivity, object id) from MeshBuilder.build().
+    """
+
+    def __init__(self, part):
+        from embreex import rtcore_scene
+        from embreex.mesh_construction import TriangleMesh
+        self.mesh, self.color, self.reflect, self.obj = part
+        vertices = np.asarray(self.mesh.vertices, dtype=np.float64)
+        self.origin = vertices.min(axis=0)
+        self.scene = rtcore_scene.EmbreeScene()
+        TriangleMesh(scene=self.scene, vertices=(vertices - self.origin).astype(np.float32),
+                     indices=np.asarray(self.mesh.faces, dtype=np.int32))
+        self.normals = np.asarray(self.mesh.face_normals)
+
+    def first_hits(self, origins, directions):
+        """(R,) distance of the first hit (inf: none) and (R,) face index (-1: none)."""
+        out = self.scene.run((origins - self.origin).astype(np.float32),
+                             directions.astype(np.float32), output=1)
+        face = np.asarray(out['primID'], dtype=np.int64)
+        t = np.where(face >= 0, np.asarray(out['tfar'], dtype=np.float64), np.inf)
+        return t, face
+
+
 class RayScene:
     """First hits of rays against a static mesh and an optional dynamic one.
 
     Args:
-        static (tuple): (mesh, colour, reflectivity, object id) from MeshBuilder.build().
-        dynamic (tuple, optional): The same for the traffic of one instant.
+        static (EmbreeMesh | tuple): The static world (pass an EmbreeMesh to reuse one).
+        dynamic (tuple, optional): (mesh, colour, reflectivity, object id) of the traffic
+            of one instant.
     """
 
     def __init__(self, static, dynamic=None):
-        self.parts = [p for p in (static, dynamic) if p is not None and p[0] is not None]
-        self.engines = [trimesh.ray.ray_pyembree.RayMeshIntersector(p[0])
-                        for p in self.parts]
+        self.parts = []
+        for part in (static, dynamic):
+            if isinstance(part, EmbreeMesh):
+                self.parts.append(part)
+            elif part is not None and part[0] is not None:
+                self.parts.append(EmbreeMesh(part))
 
     def cast(self, origins, directions, max_dist=np.inf):
         """Nearest hit of each ray.
@@ -169,19 +204,15 @@ class RayScene:
         reflect = np.zeros(r, np.float32)
         normal = np.zeros((r, 3))
         obj = np.full(r, -1, np.int64)
-        for (mesh, fcol, frefl, fobj), engine in zip(self.parts, self.engines):
-            loc, ray_i, tri = engine.intersects_location(origins, directions,
-                                                         multiple_hits=False)
-            if len(ray_i) == 0:
-                continue
-            dist = np.einsum('ij,ij->i', loc - origins[ray_i], directions[ray_i])
-            better = dist < t[ray_i]
-            ray_i, tri, dist = ray_i[better], tri[better], dist[better]
-            t[ray_i] = dist
-            color[ray_i] = fcol[tri]
-            reflect[ray_i] = frefl[tri]
-            normal[ray_i] = mesh.face_normals[tri]
-            obj[ray_i] = fobj[tri]
+        for part in self.parts:
+            dist, face = part.first_hits(origins, directions)
+            better = np.nonzero(dist < t)[0]
+            f = face[better]
+            t[better] = dist[better]
+            color[better] = part.color[f]
+            reflect[better] = part.reflect[f]
+            normal[better] = part.normals[f]
+            obj[better] = part.obj[f]
         hit = np.isfinite(t) & (t <= max_dist)
         t[~hit] = np.inf
         return dict(hit=hit, t=t, color=color, reflect=reflect, normal=normal, obj=obj)

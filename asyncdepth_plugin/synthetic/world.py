@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .objects import REFLECT, agent_boxes, agent_pose, place_static, place_traffic
-from .scene import MeshBuilder, RayScene, build_static_mesh
+from .scene import EmbreeMesh, MeshBuilder, RayScene, build_static_mesh
 from .sensors import Lighting, ithaca_rig, lyft_rig
 from .terrain import RoadNetwork, Terrain, make_route
 
@@ -88,6 +88,7 @@ class SynthTown:
         self.rig = lyft_rig(preset) if fmt == 'lyft' else ithaca_rig(preset)
         self.traversals = self._make_traversals(s_trav)
         self._static = None
+        self._static_engine = None
 
     # ------------------------------------------------------------------ layout
     def _make_routes(self, rng):
@@ -219,4 +220,6 @@ class SynthTown:
         for i, (a, _, _) in enumerate(self.agents_at(trav, t)):
             for centre, size, yaw, color, mat in agent_boxes(a, route, t):
                 mb.add_box(centre, size, yaw, color, REFLECT[mat], obj=i)
-        return RayScene(self.static_scene(), mb.build())
+        if self._static_engine is None:
+            self._static_engine = EmbreeMesh(self.static_scene())
+        return RayScene(self._static_engine, mb.build())
