@@ -35,8 +35,13 @@ def dataset_root(out_dir, fmt):
     return osp.join(out_dir, LYFT_VERSION) if fmt == 'lyft' else out_dir
 
 
-def _init_worker(seed, preset, fmt, cut):
+def _init_worker(seed, preset, fmt, cut, single_thread=False):
     global _WORLD
+    if single_thread:
+        # one BLAS thread per worker: with several workers, numpy's threaded matmuls
+        # oversubscribe the cores (measured: 2 workers ran 1.8x slower than 1 without this)
+        from threadpoolctl import threadpool_limits
+        threadpool_limits(limits=1)
     _WORLD = SynthTown(seed, preset, fmt, cut)
 
 
@@ -142,7 +147,7 @@ def generate_dataset(out_dir, preset='tiny', fmt='lyft', seed=0, overwrite=False
         pool = None
     else:
         pool = mp.get_context('fork').Pool(workers, initializer=_init_worker,
-                                           initargs=(seed, p, fmt, region_cut_y))
+                                           initargs=(seed, p, fmt, region_cut_y, True))
         results = pool.imap_unordered(_run_drive, jobs)
     try:
         for _, _, n in results:

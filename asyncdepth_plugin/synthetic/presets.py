@@ -54,7 +54,7 @@ PRESETS = {
                    lyft_beams=32, ithaca_beams=48, azimuth_steps=720, lidar_range=80.0),
     # accuracy experiments: thousands of frames, >= 5 traversals of every place
     'bench': Preset('bench', routes_per_region=4, route_length=300.0, traversals=6,
-                    frame_hz=5.0, lyft_img_hw=(256, 306), ithaca_img_hw=(240, 384),
+                    frame_hz=5.0, lyft_img_hw=(192, 230), ithaca_img_hw=(180, 288),
                     lyft_beams=32, ithaca_beams=64, azimuth_steps=1024, lidar_range=90.0),
 }
 

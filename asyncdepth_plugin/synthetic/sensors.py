@@ -6,6 +6,7 @@ are ``src2dst`` 4x4 acting on column vectors.
 
 Shapes: H x W pixels, B beams, A azimuth steps, P points.
 """
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -122,6 +123,21 @@ def _texture(points):
     return 1.0 + 0.12 * n
 
 
+@functools.lru_cache(maxsize=32)
+def _pixel_rays(k_flat, hw):
+    """Unit rays through the pixel centres in the camera frame (HW, 3), and the length of
+    the z = 1 ray of each pixel (HW,), which converts ray distance to camera depth."""
+    h, w = hw
+    u, v = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
+    pix = np.stack([u.ravel(), v.ravel(), np.ones(h * w)], 1)
+    d_cam = pix @ np.linalg.inv(np.asarray(k_flat).reshape(3, 3)).T   # z = 1
+    norm = np.linalg.norm(d_cam, axis=1)
+    unit = d_cam / norm[:, None]
+    unit.setflags(write=False)
+    norm.setflags(write=False)
+    return unit, norm
+
+
 def render_camera(scene, cam2global, K, hw, light, rng=None):
     """Render one camera image by ray casting.
 
@@ -138,11 +154,8 @@ def render_camera(scene, cam2global, K, hw, light, rng=None):
         camera-frame z of the surface seen at each pixel centre (inf where sky).
     """
     h, w = hw
-    u, v = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
-    pix = np.stack([u.ravel(), v.ravel(), np.ones(h * w)], 1)
-    d_cam = pix @ np.linalg.inv(K).T                       # (HW, 3), z = 1
-    norm = np.linalg.norm(d_cam, axis=1)
-    d_global = (d_cam / norm[:, None]) @ cam2global[:3, :3].T
+    unit_cam, norm = _pixel_rays(tuple(np.asarray(K, dtype=np.float64).ravel()), (h, w))
+    d_global = unit_cam @ cam2global[:3, :3].T
     origins = np.broadcast_to(cam2global[:3, 3], d_global.shape).copy()
     hit = scene.cast(origins, d_global)
     depth = hit['t'] / norm                                 # distance -> camera z
@@ -158,7 +171,7 @@ def render_camera(scene, cam2global, K, hw, light, rng=None):
     sky = light.sky * (1.1 - 0.4 * up) * light.brightness
     img = np.where(hit['hit'][:, None], col, sky)
     if rng is not None:
-        img = img + rng.normal(0, 0.012, img.shape)
+        img = img + 0.012 * rng.standard_normal(img.shape, dtype=np.float32)
     img = (np.clip(img, 0, 1) * 255 + 0.5).astype(np.uint8).reshape(h, w, 3)
     return img, depth.reshape(h, w)
 

@@ -13,6 +13,9 @@ def atomic_write(path, write):
 
     On any error (or interruption) the temp file is removed and ``path`` is untouched.
 
+    The file gets the permissions a plain ``open(path, 'wb')`` would give (0666 minus the
+    umask), not mkstemp's 0600.
+
     Args:
         path (str): Destination.
         write (Callable[[BinaryIO], None]): Writes the content into the binary file object.
@@ -23,6 +26,9 @@ def atomic_write(path, write):
     try:
         with os.fdopen(fd, 'wb') as f:
             write(f)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
     except BaseException:
         if osp.exists(tmp):
@@ -33,4 +39,7 @@ def atomic_write(path, write):
 def dump_atomic(obj, path, file_format=None):
     """``mmengine.dump`` through :func:`atomic_write` (format from the suffix by default)."""
     fmt = file_format or osp.splitext(path)[1].lstrip('.')
-    atomic_write(path, lambda f: mmengine.dump(obj, f, file_format=fmt))
+    content = mmengine.dump(obj, file_format=fmt)
+    if isinstance(content, str):
+        content = content.encode()
+    atomic_write(path, lambda f: f.write(content))
