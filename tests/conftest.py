@@ -45,3 +45,20 @@ def synthtown_ithaca(tmp_path_factory):
     out = str(tmp_path_factory.mktemp('synthtown') / 'ithaca365')
     summary = generate_dataset(out, preset='tiny', fmt='ithaca365', seed=0, progress=False)
     return out, summary
+
+
+@pytest.fixture(scope='session')
+def prepared_lyft(synthtown_lyft, tmp_path_factory):
+    """tools/create_data.py lyft on SynthTown tiny: (raw root, out dir, summary)."""
+    from asyncdepth_plugin.datasets.converters import create_lyft
+    out = str(tmp_path_factory.mktemp('prepared') / 'lyft')
+    return synthtown_lyft[0], out, create_lyft(synthtown_lyft[0], out, progress=False)
+
+
+@pytest.fixture(scope='session')
+def prepared_ithaca(synthtown_ithaca, tmp_path_factory):
+    """tools/create_data.py ithaca365 on SynthTown tiny: (raw root, out dir, summary)."""
+    from asyncdepth_plugin.datasets.converters import create_ithaca365
+    out = str(tmp_path_factory.mktemp('prepared') / 'ithaca365')
+    return synthtown_ithaca[0], out, create_ithaca365(synthtown_ithaca[0], out,
+                                                      progress=False)

@@ -28,14 +28,15 @@ if [[ ! -x "$venv/bin/python" ]]; then
     "$python" -m venv "$venv"
 fi
 pip=("$venv/bin/python" -m pip install --disable-pip-version-check)
+pinned=(-c "$req/constraints.txt")
 
 say "1/5 pip and build tools"
 "${pip[@]}" -q --upgrade "pip==25.1.1"
-"${pip[@]}" -q -r "$req/build.txt"
+"${pip[@]}" -q "${pinned[@]}" -r "$req/build.txt"
 say "2/5 torch (CPU build)"
-"${pip[@]}" -q -r "$req/torch-cpu.txt"
+"${pip[@]}" -q "${pinned[@]}" -r "$req/torch-cpu.txt"
 say "3/5 pinned runtime dependencies"
-"${pip[@]}" -q -r "$req/runtime.txt" -r "$req/tests.txt"
+"${pip[@]}" -q "${pinned[@]}" -r "$req/runtime.txt" -r "$req/tests.txt"
 if ! "$venv/bin/python" -c "import mmcv.ops" 2>/dev/null; then
     say "4/5 mmcv 2.1.0 with ops: built from source against this torch."
     say "    The first build compiles 77 C++ units and took about 10 minutes on 2 cores here;"

@@ -61,7 +61,8 @@ def _run_drive(args):
     world = _WORLD
     trav = world.traversals[idx]
     times, arcs = world.frame_times(trav)
-    frames = [simulate_frame(world, trav, k, t, s) for k, (t, s) in enumerate(zip(times, arcs))]
+    # a generator: each keyframe is written and dropped before the next is simulated
+    frames = (simulate_frame(world, trav, k, t, s) for k, (t, s) in enumerate(zip(times, arcs)))
     base = dataset_root(work, world.fmt)
     write = _write_into(base)
     if world.fmt == 'lyft':
@@ -71,7 +72,7 @@ def _run_drive(args):
     shard = osp.join(work, '.shards', f'{idx:05d}.json')
     text = json.dumps(rows, sort_keys=True)
     atomic_write(shard, lambda f: f.write(text.encode()))
-    return idx, shard, len(frames)
+    return idx, shard, len(times)
 
 
 def _check_out_dir(out_dir, overwrite):

@@ -44,7 +44,7 @@ class Preset:
 
 PRESETS = {
     # for tests: seconds on one core, a few MB
-    'tiny': Preset('tiny', routes_per_region=1, route_length=90.0, traversals=3, frame_hz=2.5,
+    'tiny': Preset('tiny', routes_per_region=1, route_length=90.0, traversals=4, frame_hz=2.5,
                    lyft_img_hw=(96, 114), ithaca_img_hw=(72, 114), lyft_beams=16,
                    ithaca_beams=24, azimuth_steps=360, lidar_range=60.0,
                    place_spacing=4.0),

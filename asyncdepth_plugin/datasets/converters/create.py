@@ -1,0 +1,250 @@
+"""``tools/create_data.py``: raw Lyft / Ithaca365 tables -> info files, index and store.
+
+Output in ``OUT``: ``<dataset>_infos_{train,test}.pkl`` (mmdet3d v2: ``metainfo`` +
+``data_list``; every frame has ``past_traversals``: per traversal the LIDAR_TOP
+sample_data tokens of its frames at the configured offsets), ``traversal_store/`` (each
+referenced past frame once, see :mod:`..traversals.store`) and ``summary.json``.
+
+Lyft re-split (the authors' ``lyft_data_split.py``, facts in docs/data_preparation.md):
+scenes whose CAM_FRONT is 1920 px wide dropped (optional); a scene is train if every
+keyframe's ego y >= cut, test if every y < cut, dropped otherwise; history from the same
+split; offsets {0, -20, +20} m. Ithaca365: date-based split, accurate-localisation frames
+only, candidates by location token ranked by height stdev (at most 20), train history
+from train scenes only, test history from any; offsets {0, 10, 20} m (paper).
+"""
+import os.path as osp
+from collections import Counter
+
+import numpy as np
+
+from ...utils import dump_atomic
+from ..traversals import TraversalFrame, build_traversal_index
+from ..traversals.build_store import build_store
+from ..traversals.store import store_size
+from .frames import frame_info, sensor_poses
+
+__all__ = ['create_lyft', 'create_ithaca365', 'LYFT_CLASSES', 'ITHACA_CLASSES',
+           'LYFT_CAMERAS', 'ITHACA_CAMERAS']
+
+LYFT_CLASSES = ('car', 'truck', 'bus', 'bicycle', 'pedestrian')
+ITHACA_CLASSES = ('car', 'pedestrian')
+LYFT_CAMERAS = ('CAM_FRONT', 'CAM_FRONT_RIGHT', 'CAM_BACK_RIGHT', 'CAM_BACK', 'CAM_BACK_LEFT',
+                'CAM_FRONT_LEFT')
+ITHACA_CAMERAS = ('cam0', 'cam2')
+PAPER_BYTES_PER_SAMPLE = 17.16e6            # 5 traversals of one scene (paper)
+PAPER_BYTES_PER_KM_TRAVERSAL = 13.49e9 / (15 * 1.609344) / 5
+
+
+def _scene_samples(db, scene):
+    out, tok = [], scene['first_sample_token']
+    while tok:
+        out.append(db.get('sample', tok))
+        tok = out[-1]['next']
+    return out
+
+
+def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene_samples,
+            split_of, index_kwargs, drop_counts, workers, step, on_truncated, progress,
+            extra_meta):
+    split_names = ['test', 'train']
+    for split in split_names:
+        if split not in set(split_of.values()):
+            raise ValueError(f'{name}: the {split!r} split is empty (no scene assigned to '
+                             f'it; check the split settings {extra_meta})')
+    index, dropped = build_traversal_index(frames, **index_kwargs)
+    summary = dict(dataset=name, splits={}, offsets=list(index_kwargs['offsets']))
+    by_token = {f.token: f for f in frames}
+    store_dir = osp.join(out_dir, 'traversal_store')
+    jobs, seen = [], set()
+    for split in split_names:
+        data_list, kept = [], 0
+        reasons = Counter(drop_counts.get(split, {}))
+        for scene_name, samples in scene_samples.items():
+            if split_of.get(scene_name) != split:
+                continue
+            for sample in samples:
+                lidar_tok = sample['data']['LIDAR_TOP']
+                if lidar_tok not in by_token:
+                    continue          # dropped earlier (e.g. inaccurate localisation)
+                if lidar_tok not in index:
+                    continue
+                info = frame_info(db, sample, cams, data_root, classes, num_cols)
+                info.update(sample_idx=len(data_list), scene=scene_name,
+                            accurate_localization=by_token[lidar_tok].accurate,
+                            past_traversals=[dict(scene=t['scene'], frames=t['frames'],
+                                                  distance=t['distance'])
+                                             for t in index[lidar_tok]])
+                data_list.append(info)
+                kept += 1
+                for t in index[lidar_tok]:
+                    for tok in t['frames']:
+                        if tok not in seen:
+                            seen.add(tok)
+                            l2e, e2g, sd, _ = sensor_poses(db, tok)
+                            jobs.append((tok, osp.join(data_root, sd['filename']), e2g @ l2e))
+        for f in frames:
+            if f.split == split and f.token not in index:
+                reasons['inaccurate localisation' if not f.accurate else
+                        f'fewer than {index_kwargs["min_traversals"]} traversals'] += 1
+        if not data_list:
+            raise ValueError(f'{name}: split {split!r} has no sample with at least '
+                             f'{index_kwargs["min_traversals"]} past traversals; drops: '
+                             f'{dict(reasons)}')
+        meta = dict(classes=list(classes), dataset=name, split=split, cameras=list(cams),
+                    offsets=list(index_kwargs['offsets']), store_dir='traversal_store',
+                    store_step=step, num_pts_feats=num_cols, info_version='asyncdepth-1',
+                    **extra_meta)
+        dump_atomic(dict(metainfo=meta, data_list=data_list),
+                    osp.join(out_dir, f'{name}_infos_{split}.pkl'))
+        summary['splits'][split] = dict(kept=kept, dropped=dict(reasons))
+    summary['index_drops'] = dict(dropped)
+    summary['store'] = build_store(jobs, store_dir, num_cols, step=step, workers=workers,
+                                   on_truncated=on_truncated, progress=progress)
+    summary['store']['frames'] = len(jobs)
+    summary['store']['total_bytes'] = store_size(store_dir)
+    summary['storage'] = _storage_figures(jobs, store_dir, index, frames, num_cols)
+    dump_atomic(summary, osp.join(out_dir, 'summary.json'))
+    return summary
+
+
+def _storage_figures(jobs, store_dir, index, frames, num_cols):
+    """Bytes per sample for 5 traversals and per km per traversal, against the paper."""
+    from ..traversals.store import frame_path
+    size = {t: osp.getsize(frame_path(store_dir, t)) for t, _, _ in jobs}
+    raw = {t: osp.getsize(p) for t, p, _ in jobs}
+    frames_per_sample = 5 * len(next(iter(index.values()))[0]['frames']) if index else 0
+    mean_frame = float(np.mean(list(size.values()))) if size else 0.0
+    mean_raw = float(np.mean(list(raw.values()))) if raw else 0.0
+    out = dict(frames_per_sample_5_traversals=frames_per_sample,
+               mean_bytes_per_stored_frame=mean_frame, mean_raw_bytes_per_frame=mean_raw)
+    if mean_frame:
+        # 5 traversals x len(offsets) frames, each as stored here and as raw float32
+        out.update(bytes_per_sample_5_traversals=frames_per_sample * mean_frame,
+                   raw_bytes_per_sample_5_traversals=frames_per_sample * mean_raw,
+                   paper_bytes_per_sample=PAPER_BYTES_PER_SAMPLE,
+                   x_smaller_than_raw=mean_raw / mean_frame)
+    # what the store costs per km of one drive: its stored frames over its length
+    by_scene = {}
+    for f in frames:
+        by_scene.setdefault(f.scene, []).append(f)
+    per_km = []
+    for fs in by_scene.values():
+        fs = sorted(fs, key=lambda f: f.order)
+        km = sum(np.linalg.norm(a.xy - b.xy) for a, b in zip(fs, fs[1:])) / 1000
+        stored = [size[f.token] for f in fs if f.token in size]
+        if km > 0 and stored:
+            per_km.append(sum(stored) / km)
+    if per_km:
+        out.update(bytes_per_km_per_traversal=float(np.mean(per_km)),
+                   paper_bytes_per_km_per_traversal=PAPER_BYTES_PER_KM_TRAVERSAL)
+    return out
+
+
+def create_lyft(root, out_dir, cut_y=1000.0, exclude_1920=True, offsets=(0.0, -20.0, 20.0),
+                min_traversals=2, max_candidates=None, max_dist=3.0, offset_tolerance=3.0,
+                workers=1, step=0.01, on_truncated='pad', progress=True):
+    """Lyft L5 (``root/v1.01-train``) with the geographic re-split.
+
+    Returns:
+        dict: The summary (also written to ``out_dir/summary.json``).
+    """
+    from lyft_dataset_sdk.lyftdataset import LyftDataset
+    data_root = osp.join(root, 'v1.01-train')
+    table_dir = osp.join(data_root, 'v1.01-train')
+    if not osp.isdir(table_dir):
+        raise FileNotFoundError(f'Lyft tables {table_dir!r} not found (expected '
+                                'ROOT/v1.01-train/v1.01-train/*.json)')
+    db = LyftDataset(data_path=data_root, json_path=table_dir, verbose=False)
+    split_of, scene_samples, frames = {}, {}, []
+    scene_drops = Counter()
+    for scene in db.scene:
+        samples = _scene_samples(db, scene)
+        front = db.get('sample_data', samples[0]['data']['CAM_FRONT'])
+        if exclude_1920 and int(front['width']) == 1920:
+            scene_drops['1920-wide cameras'] += len(samples)
+            continue
+        ys = []
+        for s in samples:
+            _, e2g, _, _ = sensor_poses(db, s['data']['LIDAR_TOP'])
+            ys.append(e2g[1, 3])
+        if min(ys) >= cut_y:
+            split = 'train'
+        elif max(ys) < cut_y:
+            split = 'test'
+        else:
+            scene_drops['scene crosses the cut'] += len(samples)
+            continue
+        split_of[scene['name']] = split
+        scene_samples[scene['name']] = samples
+        for k, s in enumerate(samples):
+            _, e2g, _, _ = sensor_poses(db, s['data']['LIDAR_TOP'])
+            frames.append(TraversalFrame(token=s['data']['LIDAR_TOP'], scene=scene['name'],
+                                         order=k, xy=e2g[:2, 3].copy(), split=split))
+    if not frames:
+        raise ValueError(f'Lyft {root}: no scene lies wholly on one side of y = {cut_y}')
+    drops = {split: dict(scene_drops) for split in ('train', 'test')}
+    return _finish(db, 'lyft', data_root, out_dir, LYFT_CLASSES, LYFT_CAMERAS, 5, frames,
+                   scene_samples, split_of,
+                   dict(offsets=tuple(offsets), max_dist=max_dist,
+                        offset_tolerance=offset_tolerance, max_candidates=max_candidates,
+                        min_traversals=min_traversals, rank_by='distance'),
+                   drops, workers, step, on_truncated, progress,
+                   dict(cut_y=cut_y, exclude_1920=exclude_1920))
+
+
+def create_ithaca365(root, out_dir, test_dates=None, train_dates=None,
+                     offsets=(0.0, 10.0, 20.0), min_traversals=2, max_candidates=20,
+                     max_dist=3.0, offset_tolerance=3.0, ignored_history_dates=(), workers=1,
+                     step=0.01, on_truncated='pad', progress=True):
+    """Ithaca365 (``root/v1.1``) with a date-based split.
+
+    Args:
+        test_dates (Sequence[str], optional): Scene names (dates) of the test split;
+            default: the latest quarter of the dates.
+        train_dates (Sequence[str], optional): Train dates; default: all the others.
+
+    Returns:
+        dict: The summary (also written to ``out_dir/summary.json``).
+    """
+    from ..ithaca365_tables import Ithaca365Tables
+    db = Ithaca365Tables(root)
+    dates = sorted(s['name'] for s in db.scene)
+    if test_dates is None:
+        test_dates = dates[len(dates) - max(1, len(dates) // 4):]
+    train_dates = [d for d in dates if d not in set(test_dates)] if train_dates is None \
+        else list(train_dates)
+    for what, chosen in (('test', test_dates), ('train', train_dates)):
+        missing = sorted(set(chosen) - set(dates))
+        if missing:
+            raise ValueError(f'Ithaca365 {root}: {what} dates {missing} are not scenes')
+        if not chosen:
+            raise ValueError(f'Ithaca365 {root}: the {what} split is empty')
+    split_of = {d: 'train' for d in train_dates}
+    split_of.update({d: 'test' for d in test_dates})
+    scene_samples, frames = {}, []
+    drops = {'train': Counter(), 'test': Counter()}
+    for scene in db.scene:
+        if scene['name'] not in split_of:
+            continue
+        split = split_of[scene['name']]
+        samples = _scene_samples(db, scene)
+        scene_samples[scene['name']] = samples
+        for k, s in enumerate(samples):
+            sd = db.lidar_of(s)
+            accurate = db.is_accurate(sd)
+            _, e2g, _, _ = sensor_poses(db, sd['token'])
+            frames.append(TraversalFrame(token=sd['token'], scene=scene['name'], order=k,
+                                         xy=e2g[:2, 3].copy(), split=split,
+                                         location=sd.get('location_token'),
+                                         hgt_stdev=db.hgt_stdev(sd), accurate=accurate))
+    summary = _finish(db, 'ithaca365', root, out_dir, ITHACA_CLASSES, ITHACA_CAMERAS, 4,
+                      frames, scene_samples, split_of,
+                      dict(offsets=tuple(offsets), max_dist=max_dist,
+                           offset_tolerance=offset_tolerance, max_candidates=max_candidates,
+                           min_traversals=min_traversals, rank_by='hgt_stdev',
+                           location_based=True,
+                           history_splits={'train': ['train'], 'test': ['train', 'test']},
+                           excluded_history_scenes=tuple(ignored_history_dates)),
+                      {k: dict(v) for k, v in drops.items()}, workers, step, on_truncated,
+                      progress, dict(test_dates=list(test_dates), train_dates=train_dates))
+    return summary

@@ -1,0 +1,118 @@
+"""From nuScenes-style tables (Lyft SDK or our Ithaca365 reader) to mmdet3d v2 frame infos.
+
+Both table readers offer ``get(table, token)`` and samples with ``data`` (channel ->
+sample_data token) and ``anns``; annotations carry ``category_name``. Boxes go from the
+global frame (centre, size (w, l, h), quaternion) to the LiDAR frame as mmdet3d LiDAR boxes
+``[x, y, z, l, w, h, yaw]`` with (x, y, z) the bottom centre, through
+:func:`asyncdepth_plugin.structures.transform_lidar_boxes`.
+
+Frames: ``ego2global`` of the LiDAR sample_data; ``lidar2cam`` goes through the global
+frame (LiDAR and camera poses may have different timestamps, as in real Lyft).
+"""
+import os.path as osp
+
+import numpy as np
+import torch
+from mmdet3d.structures import Box3DMode, LiDARInstance3DBoxes
+from nuscenes.utils.geometry_utils import transform_matrix
+from pyquaternion import Quaternion
+
+from ...structures import transform_lidar_boxes
+
+__all__ = ['sensor_poses', 'frame_info', 'global_boxes_of']
+
+
+def sensor_poses(db, sd_token):
+    """(sensor2ego, ego2global) 4x4 of a sample_data, and the row itself."""
+    sd = db.get('sample_data', sd_token)
+    cs = db.get('calibrated_sensor', sd['calibrated_sensor_token'])
+    pose = db.get('ego_pose', sd['ego_pose_token'])
+    s2e = transform_matrix(cs['translation'], Quaternion(cs['rotation']))
+    e2g = transform_matrix(pose['translation'], Quaternion(pose['rotation']))
+    return s2e, e2g, sd, cs
+
+
+def global_boxes_of(db, sample):
+    """(N, 7) global boxes (bottom centre, l, w, h, yaw), names, num_lidar_pts, tokens."""
+    boxes, names, npts, toks = [], [], [], []
+    for tok in sample['anns']:
+        a = db.get('sample_annotation', tok)
+        w, l, h = a['size']
+        yaw = Quaternion(a['rotation']).yaw_pitch_roll[0]
+        x, y, z = a['translation']
+        boxes.append([x, y, z - h / 2, l, w, h, yaw])
+        names.append(a['category_name'])
+        npts.append(int(a.get('num_lidar_pts', 0)))
+        toks.append(tok)
+    return np.array(boxes, dtype=np.float64).reshape(-1, 7), names, npts, toks
+
+
+def _cam_instances(boxes_lidar, labels, lidar2cam, cam2img, hw):
+    """Per-camera annotations for monocular detectors (boxes in the camera frame)."""
+    if len(boxes_lidar) == 0:
+        return []
+    cam = LiDARInstance3DBoxes(torch.tensor(boxes_lidar, dtype=torch.float32)).convert_to(
+        Box3DMode.CAM, rt_mat=torch.tensor(lidar2cam, dtype=torch.float32), correct_yaw=True)
+    corners = cam.corners.numpy()                               # (N, 8, 3)
+    centres = cam.gravity_center.numpy()
+    k = np.asarray(cam2img, dtype=np.float64)[:3, :3]
+    h, w = hw
+    out = []
+    for i in range(len(cam)):
+        depth = float(centres[i, 2])
+        if depth <= 0.5 or (corners[i, :, 2] <= 0.1).any():
+            continue
+        c2d = centres[i] @ k.T
+        c2d = c2d[:2] / c2d[2]
+        if not (0 <= c2d[0] < w and 0 <= c2d[1] < h):
+            continue
+        uv = corners[i] @ k.T
+        uv = uv[:, :2] / uv[:, 2:3]
+        x0, y0 = np.clip(uv.min(0), 0, [w - 1, h - 1])
+        x1, y1 = np.clip(uv.max(0), 0, [w - 1, h - 1])
+        out.append(dict(bbox=[float(x0), float(y0), float(x1), float(y1)],
+                        bbox_label=int(labels[i]), bbox_3d=cam.tensor[i].tolist(),
+                        bbox_label_3d=int(labels[i]), center_2d=[float(c2d[0]), float(c2d[1])],
+                        depth=depth, attr_label=0, velocity=[0.0, 0.0]))
+    return out
+
+
+def frame_info(db, sample, cams, data_root, classes, num_pts_feats):
+    """The mmdet3d v2 info of one frame (without past traversals).
+
+    Raises:
+        FileNotFoundError: naming the sample and the path of a missing sensor file.
+    """
+    l2e, e2g, lidar_sd, _ = sensor_poses(db, sample['data']['LIDAR_TOP'])
+    lidar2global = e2g @ l2e
+    path = osp.join(data_root, lidar_sd['filename'])
+    if not osp.isfile(path):
+        raise FileNotFoundError(f'sample {sample["token"]}: LiDAR file {path!r} not found')
+    boxes_g, names, npts, ann_toks = global_boxes_of(db, sample)
+    boxes_l = transform_lidar_boxes(boxes_g, np.linalg.inv(lidar2global))
+    label_of = {c: i for i, c in enumerate(classes)}
+    labels = [label_of.get(n, -1) for n in names]
+    info = dict(token=sample['token'], timestamp=sample['timestamp'] / 1e6,
+                ego2global=e2g.tolist(),
+                lidar_points=dict(lidar_path=lidar_sd['filename'], num_pts_feats=num_pts_feats,
+                                  lidar2ego=l2e.tolist(), sample_data_token=lidar_sd['token']),
+                instances=[dict(bbox_3d=b.tolist(), bbox_label_3d=lab, bbox_label=lab,
+                                num_lidar_pts=n, velocity=[0.0, 0.0], ann_token=t)
+                           for b, lab, n, t in zip(boxes_l, labels, npts, ann_toks)],
+                images={}, cam_instances={})
+    for cam in cams:
+        c2e, ce2g, sd, cs = sensor_poses(db, sample['data'][cam])
+        img_path = osp.join(data_root, sd['filename'])
+        if not osp.isfile(img_path):
+            raise FileNotFoundError(f'sample {sample["token"]}: image {img_path!r} not found')
+        lidar2cam = np.linalg.inv(ce2g @ c2e) @ lidar2global
+        cam2img = np.eye(4)
+        cam2img[:3, :3] = cs['camera_intrinsic']
+        hw = (int(sd['height']), int(sd['width']))
+        info['images'][cam] = dict(img_path=sd['filename'], cam2img=cam2img.tolist(),
+                                   lidar2cam=lidar2cam.tolist(), cam2ego=c2e.tolist(),
+                                   height=hw[0], width=hw[1], sample_data_token=sd['token'])
+        keep = [i for i, lab in enumerate(labels) if lab >= 0]
+        info['cam_instances'][cam] = _cam_instances(
+            boxes_l[keep], [labels[i] for i in keep], lidar2cam, cam2img, hw)
+    return info

@@ -1,0 +1,115 @@
+"""Det3DDataset with past traversals, multi-view or monocular; and the two datasets.
+
+Each sample's ``past_traversals`` (from tools/create_data.py) reaches the pipeline with the
+path of the traversal store, so a transform (LoadPastTraversals) can load the points.
+
+``load_type``:
+- ``'frame_based'``: one sample per frame with all cameras (Lift-Splat style);
+- ``'mv_image_based'``: one sample per camera (FCOS3D style): ``images`` holds that camera
+  only, ``instances`` are its ``cam_instances`` (camera-frame boxes), ``sample_idx`` is
+  the frame's (the metric merges a frame's cameras by it), ``cam_name`` names the camera.
+
+In test mode a sample is never replaced by another one (mmengine's BaseDataset raises
+instead of refetching; ``filter_empty_gt`` only acts in training).
+"""
+import copy
+import os.path as osp
+
+import numpy as np
+from mmdet3d.datasets import Det3DDataset
+from mmdet3d.registry import DATASETS
+from mmdet3d.structures import CameraInstance3DBoxes
+
+__all__ = ['PastTraversalDataset', 'LyftResplitDataset', 'Ithaca365Dataset']
+
+
+class PastTraversalDataset(Det3DDataset):
+    """Base of the AsyncDepth datasets.
+
+    Args:
+        load_type (str): 'frame_based' or 'mv_image_based'. Defaults to 'frame_based'.
+        traversal_store (str, optional): Folder of the traversal store; defaults to the
+            info file's ``metainfo.store_dir`` next to the info file.
+        **kwargs: Det3DDataset arguments (``data_root`` = the raw dataset root, where the
+            sensor file names of the infos are relative to).
+    """
+
+    def __init__(self, load_type='frame_based', traversal_store=None, **kwargs):
+        if load_type not in ('frame_based', 'mv_image_based'):
+            raise ValueError(f"load_type must be 'frame_based' or 'mv_image_based', got "
+                             f'{load_type!r}')
+        self.load_type = load_type
+        self._store_arg = traversal_store
+        kwargs.setdefault('modality', dict(use_lidar=True, use_camera=True))
+        kwargs.setdefault('data_prefix', dict(pts='', img=''))
+        if load_type == 'mv_image_based':
+            kwargs.setdefault('box_type_3d', 'Camera')
+        super().__init__(**kwargs)
+
+    def _store_dir(self):
+        if self._store_arg is not None:
+            return self._store_arg
+        return osp.join(osp.dirname(self.ann_file),
+                        self.metainfo.get('store_dir', 'traversal_store'))
+
+    def parse_data_info(self, info):
+        """The sample(s) of one frame, with ``past_traversals`` and ``traversal_store``."""
+        info['traversal_store'] = self._store_dir()
+        info.setdefault('past_traversals', [])
+        info['lidar2global'] = (np.asarray(info['ego2global']) @
+                                np.asarray(info['lidar_points']['lidar2ego'])).tolist()
+        if self.load_type == 'frame_based':
+            return super().parse_data_info(info)
+        out = []
+        cams = dict(info['images'])
+        for cam, img in cams.items():
+            cam_info = copy.copy(info)
+            cam_info['images'] = {cam: copy.copy(img)}
+            cam_info['instances'] = info.get('cam_instances', {}).get(cam, [])
+            cam_info['cam_name'] = cam
+            cam_info['frame_sample_idx'] = info['sample_idx']
+            base = super().parse_data_info(cam_info)
+            base['lidar2cam'] = np.asarray(img['lidar2cam'])
+            base['cam2img'] = np.asarray(img['cam2img'])
+            out.append(base)
+        return out
+
+    def get_data_info(self, idx):
+        """The sample; in ``mv_image_based`` mode ``sample_idx`` is the frame's (mmengine
+        would set the per-camera index), so a frame's cameras share it."""
+        info = super().get_data_info(idx)
+        if 'frame_sample_idx' in info:
+            info['sample_idx'] = info['frame_sample_idx']
+        return info
+
+    def parse_ann_info(self, info):
+        """Annotations; camera-frame boxes in ``mv_image_based`` mode."""
+        ann = super().parse_ann_info(info)
+        if self.load_type == 'frame_based':
+            if ann is None:
+                ann = dict(gt_bboxes_3d=np.zeros((0, 7), np.float32),
+                           gt_labels_3d=np.zeros(0, np.int64))
+            from mmdet3d.structures import LiDARInstance3DBoxes
+            ann['gt_bboxes_3d'] = LiDARInstance3DBoxes(ann['gt_bboxes_3d'], box_dim=7)
+            return ann
+        if ann is None:
+            ann = dict(gt_bboxes_3d=np.zeros((0, 7), np.float32),
+                       gt_labels_3d=np.zeros(0, np.int64),
+                       gt_bboxes=np.zeros((0, 4), np.float32),
+                       gt_bboxes_labels=np.zeros(0, np.int64),
+                       attr_labels=np.zeros(0, np.int64),
+                       centers_2d=np.zeros((0, 2), np.float32), depths=np.zeros(0, np.float32))
+        ann['gt_bboxes_3d'] = CameraInstance3DBoxes(ann['gt_bboxes_3d'], box_dim=7)
+        return ann
+
+
+@DATASETS.register_module()
+class LyftResplitDataset(PastTraversalDataset):
+    """Lyft L5 with the geographic re-split (info files from tools/create_data.py lyft)."""
+    METAINFO = dict(classes=('car', 'truck', 'bus', 'bicycle', 'pedestrian'))
+
+
+@DATASETS.register_module()
+class Ithaca365Dataset(PastTraversalDataset):
+    """Ithaca365 (info files from tools/create_data.py ithaca365)."""
+    METAINFO = dict(classes=('car', 'pedestrian'))

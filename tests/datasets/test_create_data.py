@@ -1,0 +1,196 @@
+"""tools/create_data.py on SynthTown tiny: splits, traversal index, store, boxes, bad input."""
+import hashlib
+import os
+import os.path as osp
+import shutil
+import subprocess
+
+import mmengine
+import numpy as np
+import pytest
+from lyft_dataset_sdk.lyftdataset import LyftDataset
+from pyquaternion import Quaternion
+
+from asyncdepth_plugin.datasets import Ithaca365Tables, load_lidar_bin
+from asyncdepth_plugin.datasets.converters import create_lyft, sensor_poses
+from asyncdepth_plugin.datasets.lidar_io import TruncatedLidarFileWarning
+from asyncdepth_plugin.datasets.traversals import build_store as build_store_mod
+from asyncdepth_plugin.datasets.traversals.build_store import build_store
+from asyncdepth_plugin.datasets.traversals.store import frame_path, read_frame
+from asyncdepth_plugin.structures import transform_lidar_boxes
+
+
+def infos(out, name, split):
+    return mmengine.load(osp.join(out, f'{name}_infos_{split}.pkl'))
+
+
+@pytest.fixture(scope='module')
+def lyft_db(synthtown_lyft):
+    root = osp.join(synthtown_lyft[0], 'v1.01-train')
+    return LyftDataset(data_path=root, json_path=osp.join(root, 'v1.01-train'), verbose=False)
+
+
+def test_lyft_resplit_is_geographic_and_history_stays_in_its_split(prepared_lyft, lyft_db):
+    _, out, summary = prepared_lyft
+    scenes = {}
+    for split in ('train', 'test'):
+        data = infos(out, 'lyft', split)
+        assert data['metainfo']['cut_y'] == 1000.0 and len(data['data_list']) > 20
+        assert summary['splits'][split]['kept'] == len(data['data_list'])
+        ys = [np.asarray(f['ego2global'])[1, 3] for f in data['data_list']]
+        assert (min(ys) >= 1000.0) if split == 'train' else (max(ys) < 1000.0)
+        scenes[split] = {f['scene'] for f in data['data_list']}
+    assert not scenes['train'] & scenes['test']
+    for split in ('train', 'test'):
+        own = {s['name'] for s in lyft_db.scene if s['name'].startswith(
+            'north' if split == 'train' else 'south')}
+        for f in infos(out, 'lyft', split)['data_list']:
+            assert {t['scene'] for t in f['past_traversals']} <= own - {f['scene']}
+
+
+def _pose_xy(store, tok):
+    return read_frame(store, tok)[1][:2, 3]
+
+
+@pytest.mark.parametrize('name,offsets', [('lyft', (0, -20, 20)), ('ithaca365', (0, 10, 20))])
+def test_every_sample_has_two_traversals_at_the_offsets(prepared_lyft, prepared_ithaca, name,
+                                                        offsets):
+    _, out, _ = prepared_lyft if name == 'lyft' else prepared_ithaca
+    store = osp.join(out, 'traversal_store')
+    checked = 0
+    for split in ('train', 'test'):
+        for f in infos(out, name, split)['data_list']:
+            cur = np.asarray(f['ego2global'])[:2, 3]
+            assert len(f['past_traversals']) >= 2
+            for t in f['past_traversals']:
+                assert t['scene'] != f['scene'] and len(t['frames']) == len(offsets)
+                # poses in the store are LiDAR poses; compare ego-to-ego through lidar2ego
+                l2e = np.asarray(f['lidar_points']['lidar2ego'])
+                xy = [(read_frame(store, tok)[1] @ np.linalg.inv(l2e))[:2, 3]
+                      for tok in t['frames']]
+                assert np.linalg.norm(xy[0] - cur) <= 3.0
+                for off, p in zip(offsets[1:], xy[1:]):
+                    assert abs(np.linalg.norm(p - xy[0]) - abs(off)) <= 3.0
+                checked += 1
+    assert checked > 50
+
+
+def test_store_points_match_raw_frames_in_the_current_lidar_frame(prepared_lyft, lyft_db):
+    raw_root, out, summary = prepared_lyft
+    f = infos(out, 'lyft', 'train')['data_list'][5]
+    cur_l2g = np.asarray(f['ego2global']) @ np.asarray(f['lidar_points']['lidar2ego'])
+    store = osp.join(out, 'traversal_store')
+    for tok in f['past_traversals'][0]['frames']:
+        pts, l2g = read_frame(store, tok)
+        s2e, e2g, sd, _ = sensor_poses(lyft_db, tok)
+        np.testing.assert_allclose(l2g, e2g @ s2e, atol=1e-9)
+        raw = load_lidar_bin(osp.join(raw_root, 'v1.01-train', sd['filename']), 5)
+        past2cur = np.linalg.inv(cur_l2g) @ l2g
+        a = pts.astype(np.float64) @ past2cur[:3, :3].T + past2cur[:3, 3]
+        b = raw[:, :3].astype(np.float64) @ past2cur[:3, :3].T + past2cur[:3, 3]
+        assert len(a) == len(b)
+        assert np.abs(a - b).max() <= 0.005 * np.sqrt(3) + 1e-6   # half a 1 cm step per axis
+    st = summary['storage']
+    assert st['x_smaller_than_raw'] >= 7.0
+
+
+def test_boxes_to_lidar_and_back_match_the_annotations(prepared_lyft, lyft_db):
+    _, out, _ = prepared_lyft
+    n = 0
+    for f in infos(out, 'lyft', 'test')['data_list'][::7]:
+        l2g = np.asarray(f['ego2global']) @ np.asarray(f['lidar_points']['lidar2ego'])
+        # the Lyft LiDAR is yawed ~180 degrees from ego: the conversion must handle it
+        assert np.asarray(f['lidar_points']['lidar2ego'])[0, 0] < -0.99
+        for inst in f['instances']:
+            g = transform_lidar_boxes(np.array([inst['bbox_3d']]), l2g)[0]
+            a = lyft_db.get('sample_annotation', inst['ann_token'])
+            np.testing.assert_allclose(g[:2], a['translation'][:2], atol=1e-6)
+            assert g[2] + a['size'][2] / 2 == pytest.approx(a['translation'][2], abs=0.15)
+            np.testing.assert_allclose(g[3:6], [a['size'][1], a['size'][0], a['size'][2]])
+            yaw = Quaternion(a['rotation']).yaw_pitch_roll[0]
+            assert np.cos(g[6] - yaw) == pytest.approx(1.0, abs=1e-6)
+            n += 1
+    assert n > 20
+
+
+def test_ithaca_dates_accuracy_and_history(prepared_ithaca, synthtown_ithaca):
+    root, out, summary = prepared_ithaca
+    tables = Ithaca365Tables(root)
+    dates = sorted(s['name'] for s in tables.scene)
+    train, test = infos(out, 'ithaca365', 'train'), infos(out, 'ithaca365', 'test')
+    assert test['metainfo']['test_dates'] == dates[-1:]
+    assert {f['scene'] for f in test['data_list']} == set(dates[-1:])
+    assert all(f['accurate_localization'] for f in train['data_list'] + test['data_list'])
+    assert sum(s['dropped'].get('inaccurate localisation', 0)
+               for s in summary['splits'].values()) > 0
+    for f in train['data_list']:
+        assert {t['scene'] for t in f['past_traversals']} <= set(dates[:-1])
+    # test samples may take history from train dates; ranked by hgt_stdev
+    sd_by_tok = {sd['token']: sd for sd in tables.sample_data}
+    for f in test['data_list'][:20]:
+        stds = [tables.hgt_stdev(sd_by_tok[t['frames'][0]]) for t in f['past_traversals']]
+        assert stds == sorted(stds)
+        lidar_sd = sd_by_tok[f['lidar_points']['sample_data_token']]
+        assert all(sd_by_tok[t['frames'][0]]['location_token'] == lidar_sd['location_token']
+                   for t in f['past_traversals'])
+
+
+def test_store_build_killed_and_rerun_gives_the_same_files(prepared_lyft, tmp_path,
+                                                           monkeypatch, lyft_db):
+    raw_root, out, _ = prepared_lyft
+    f = infos(out, 'lyft', 'train')['data_list']
+    toks = sorted({tok for x in f[:10] for t in x['past_traversals'] for tok in t['frames']})
+    jobs = []
+    for tok in toks:
+        s2e, e2g, sd, _ = sensor_poses(lyft_db, tok)
+        jobs.append((tok, osp.join(raw_root, 'v1.01-train', sd['filename']), e2g @ s2e))
+    clean = str(tmp_path / 'clean')
+    build_store(jobs, clean, 5, progress=False)
+    real, count = build_store_mod._encode_one, [0]
+
+    def dies(job):
+        count[0] += 1
+        if count[0] == 4:
+            raise KeyboardInterrupt
+        return real(job)
+    monkeypatch.setattr(build_store_mod, '_encode_one', dies)
+    killed = str(tmp_path / 'killed')
+    with pytest.raises(KeyboardInterrupt):
+        build_store(jobs, killed, 5, progress=False)
+    # a half-written file from the kill: the rerun must not trust it
+    os.makedirs(osp.dirname(frame_path(killed, toks[-1])), exist_ok=True)
+    with open(frame_path(killed, toks[-1]), 'wb') as fh:
+        fh.write(b'ADTS\x01garbage')
+    monkeypatch.setattr(build_store_mod, '_encode_one', real)
+    stats = build_store(jobs, killed, 5, progress=False)
+    assert stats['skipped'] == 3 and stats['written'] == len(jobs) - 3
+
+    def digest(root):
+        return {t: hashlib.sha256(open(frame_path(root, t), 'rb').read()).hexdigest()
+                for t in toks}
+    assert digest(clean) == digest(killed)
+
+
+def test_truncated_bin_warns_or_errors_with_the_file_named(tmp_path):
+    path = tmp_path / 'host-a011_lidar1.bin'
+    np.arange(5 * 3 + 2, dtype=np.float32).tofile(path)
+    with pytest.warns(TruncatedLidarFileWarning, match='host-a011_lidar1.bin.*zero-padding'):
+        pts = load_lidar_bin(str(path), 5)
+    assert pts.shape == (4, 5) and pts[-1, 2:].tolist() == [0, 0, 0]
+    with pytest.warns(TruncatedLidarFileWarning, match='dropping'):
+        assert load_lidar_bin(str(path), 5, 'trim').shape == (3, 5)
+    with pytest.raises(ValueError, match='host-a011_lidar1.bin'):
+        load_lidar_bin(str(path), 5, 'error')
+
+
+def test_missing_file_and_empty_split_are_named(synthtown_lyft, prepared_lyft, tmp_path):
+    copy = tmp_path / 'lyft'
+    subprocess.run(['cp', '-al', synthtown_lyft[0], str(copy)], check=True)
+    frame = infos(prepared_lyft[1], 'lyft', 'train')['data_list'][0]
+    victim = frame['images']['CAM_BACK']['img_path']
+    os.remove(copy / 'v1.01-train' / victim)
+    with pytest.raises(FileNotFoundError, match=f"sample {frame['token']}.*{victim}"):
+        create_lyft(str(copy), str(tmp_path / 'out'), progress=False)
+    shutil.rmtree(tmp_path / 'out', ignore_errors=True)
+    with pytest.raises(ValueError, match="'test' split is empty"):
+        create_lyft(synthtown_lyft[0], str(tmp_path / 'out2'), cut_y=-1e9, progress=False)

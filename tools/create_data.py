@@ -1,0 +1,58 @@
+"""Info files, past-traversal index and traversal store from a raw Lyft / Ithaca365 tree.
+
+    python tools/create_data.py lyft --root data/synthtown-lyft --out data/lyft-resplit
+    python tools/create_data.py ithaca365 --root data/synthtown-ithaca --out data/ithaca365
+"""
+import argparse
+import json
+import sys
+
+from asyncdepth_plugin.datasets.converters import create_ithaca365, create_lyft
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('dataset', choices=['lyft', 'ithaca365'])
+    parser.add_argument('--root', required=True, help='raw dataset root')
+    parser.add_argument('--out', required=True, help='where infos and the store go')
+    parser.add_argument('--offsets', type=float, nargs='+',
+                        help='along-road offsets in m (Lyft: 0 -20 20; Ithaca365: 0 10 20; '
+                        'the authors\' Ithaca365 configs: 0 20 40)')
+    parser.add_argument('--min-traversals', type=int, default=2)
+    parser.add_argument('--max-candidates', type=int)
+    parser.add_argument('--workers', type=int, default=1)
+    parser.add_argument('--step', type=float, default=0.01, help='store quantisation (m)')
+    parser.add_argument('--on-truncated', choices=['pad', 'trim', 'error'], default='pad',
+                        help='what to do with a .bin whose size is not a multiple of a point')
+    parser.add_argument('--cut-y', type=float, default=1000.0, help='Lyft: region cut (m)')
+    parser.add_argument('--keep-1920', action='store_true',
+                        help='Lyft: keep the scenes of the 1920-wide-camera cars')
+    parser.add_argument('--test-dates', nargs='+', help='Ithaca365: test scene dates')
+    parser.add_argument('--train-dates', nargs='+', help='Ithaca365: train scene dates')
+    parser.add_argument('--ignored-history-dates', nargs='+', default=[])
+    parser.add_argument('--no-progress', action='store_true')
+    a = parser.parse_args(argv)
+    common = dict(min_traversals=a.min_traversals, workers=a.workers, step=a.step,
+                  on_truncated=a.on_truncated, progress=not a.no_progress)
+    if a.offsets:
+        common['offsets'] = tuple(a.offsets)
+    if a.max_candidates:
+        common['max_candidates'] = a.max_candidates
+    try:
+        if a.dataset == 'lyft':
+            summary = create_lyft(a.root, a.out, cut_y=a.cut_y, exclude_1920=not a.keep_1920,
+                                  **common)
+        else:
+            summary = create_ithaca365(a.root, a.out, test_dates=a.test_dates,
+                                       train_dates=a.train_dates,
+                                       ignored_history_dates=a.ignored_history_dates,
+                                       **common)
+    except (FileNotFoundError, ValueError) as e:
+        print(f'create_data: error: {e}', file=sys.stderr)
+        return 2
+    print(json.dumps(summary, indent=1))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
