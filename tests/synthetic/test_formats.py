@@ -29,7 +29,7 @@ def _check_chain(rows, get, first=None, last=None):
 
 def test_lyft_sdk_and_nuscenes_devkit_load_the_tree(lyft, synthtown_lyft):
     out, summary = synthtown_lyft
-    assert len(lyft.scene) == summary['scenes'] == 6
+    assert len(lyft.scene) == summary['scenes'] == 8
     assert len(lyft.sample) == summary['frames']
     nusc = NuScenes(version='v1.01-train', dataroot=osp.join(out, 'v1.01-train'), verbose=False)
     assert len(nusc.sample) == len(lyft.sample)
@@ -77,9 +77,9 @@ def test_lyft_token_chains(lyft):
 def test_ithaca_reader_and_layout(synthtown_ithaca):
     out, summary = synthtown_ithaca
     t = Ithaca365Tables(out)
-    assert len(t.scene) == summary['scenes'] == 3
+    assert len(t.scene) == summary['scenes'] == 4
     names = [s['name'] for s in t.scene]
-    assert len(set(names)) == 3 and all(len(n) == 10 and n[4] == '-' for n in names)  # dates
+    assert len(set(names)) == 4 and all(len(n) == 10 and n[4] == '-' for n in names)  # dates
     for name in ('locations', 'object_ann', 'weather'):
         assert osp.isfile(osp.join(out, 'v1.1', f'{name}.json'))
     accurate = []
@@ -99,8 +99,8 @@ def test_ithaca_reader_and_layout(synthtown_ithaca):
         locs = [t.lidar_of(s)['location_token'] for s in samples]
         assert len(set(locs)) == len(locs)      # at most one frame per drive per place
     # places are shared across drives
-    shared = [loc['token'] for loc in t.locations if len(t.lidar_frames_at(loc['token'])) == 3]
-    assert len(shared) > 0.8 * len(t.sample) / 3
+    shared = [loc['token'] for loc in t.locations if len(t.lidar_frames_at(loc['token'])) == 4]
+    assert len(shared) > 0.8 * len(t.sample) / 4
     assert {a['category_name'] for a in t.sample_annotation} <= {
         'car', 'truck', 'bus', 'pedestrian', 'bicyclist'}
     assert all(isinstance(a['attribute_tokens'], str) for a in t.sample_annotation)
