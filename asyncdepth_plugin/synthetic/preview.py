@@ -29,7 +29,7 @@ def _box_corners(b):
 
 def _save(fig, path):
     import matplotlib.pyplot as plt
-    atomic_write(path, lambda f: fig.savefig(f, format='png', dpi=110))
+    atomic_write(path, lambda f: fig.savefig(f, format='png', dpi=110, bbox_inches='tight'))
     plt.close(fig)
 
 
@@ -59,7 +59,7 @@ def write_previews(world, out_dir, drive=0, frame=None):
         uv = uv[:, :2] / uv[:, 2:3]
         inside = (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0) & (uv[:, 1] < h)
         ax.imshow(img)
-        sc = ax.scatter(uv[inside, 0], uv[inside, 1], c=pc[front][inside, 2], s=1.5,
+        sc = ax.scatter(uv[inside, 0], uv[inside, 1], c=pc[front][inside, 2], s=0.25,
                         cmap='turbo', vmin=0, vmax=50)
         for b in fr.boxes:
             cc = _box_corners(b) @ global2cam[:3, :3].T + global2cam[:3, 3]
