@@ -16,6 +16,7 @@ import os.path as osp
 from collections import Counter
 
 import numpy as np
+from tqdm import tqdm
 
 from ...utils import dump_atomic
 from ..traversals import TraversalFrame, build_traversal_index
@@ -56,6 +57,7 @@ def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene
     by_token = {f.token: f for f in frames}
     store_dir = osp.join(out_dir, 'traversal_store')
     jobs, seen = [], set()
+    bar = tqdm(total=len(index), unit='sample', disable=not progress, desc=f'{name} infos')
     for split in split_names:
         data_list, kept = [], 0
         reasons = Counter(drop_counts.get(split, {}))
@@ -76,6 +78,7 @@ def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene
                                              for t in index[lidar_tok]])
                 data_list.append(info)
                 kept += 1
+                bar.update(1)
                 for t in index[lidar_tok]:
                     for tok in t['frames']:
                         if tok not in seen:
@@ -97,6 +100,7 @@ def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene
         dump_atomic(dict(metainfo=meta, data_list=data_list),
                     osp.join(out_dir, f'{name}_infos_{split}.pkl'))
         summary['splits'][split] = dict(kept=kept, dropped=dict(reasons))
+    bar.close()
     summary['index_drops'] = dict(dropped)
     summary['store'] = build_store(jobs, store_dir, num_cols, step=step, workers=workers,
                                    on_truncated=on_truncated, progress=progress)
