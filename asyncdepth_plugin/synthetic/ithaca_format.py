@@ -13,7 +13,14 @@ import datetime
 
 import numpy as np
 
-from .tables_common import encode_jpeg, make_token, quat_wxyz, visibility_of, yaw_quat_wxyz
+from .tables_common import (
+    calibration_rows,
+    chain,
+    make_token,
+    sensor_rows,
+    visibility_of,
+    yaw_quat_wxyz,
+)
 
 __all__ = ['ITHACA_VERSION', 'ithaca_scene_rows', 'ithaca_global_tables', 'ITHACA_CLASSES']
 
@@ -53,14 +60,7 @@ def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
     rng = np.random.default_rng([trav.seed, 99])
     rows = dict(calibrated_sensor=[], ego_pose=[], sample=[], sample_data=[],
                 sample_annotation=[], instance=[], scene=[], log=[])
-    calib = {}
-    for spec in [rig.lidar] + rig.cameras:
-        m = spec.lidar2ego if spec is rig.lidar else spec.cam2ego
-        calib[spec.name] = tok('calib', trav.index, spec.name)
-        rows['calibrated_sensor'].append(dict(
-            token=calib[spec.name], sensor_token=tok('sensor', spec.name),
-            translation=[float(v) for v in m[:3, 3]], rotation=quat_wxyz(m[:3, :3]),
-            camera_intrinsic=[] if spec is rig.lidar else spec.K.tolist()))
+    rows['calibrated_sensor'], calib = calibration_rows(rig, tok, trav.index)
     places = np.round(np.asarray(arclengths) / world.preset.place_spacing).astype(int)
     if len(np.unique(places)) != len(places):
         raise RuntimeError(f'drive {trav.index}: two frames share a place')
@@ -74,25 +74,14 @@ def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
                                   hgt_stdev=float(rng.uniform(0.01, 0.04) if accurate
                                                   else rng.uniform(0.5, 2.0))))
         rows['sample'].append(dict(token=lidar_sd, timestamp=ts, scene_token=scene_tok))
-        pose = dict(translation=[float(v) for v in fr.ego2global[:3, 3]],
-                    rotation=quat_wxyz(fr.ego2global[:3, :3]), timestamp=ts)
-        for spec in [rig.lidar] + rig.cameras:
-            sd_tok = tok('sd', trav.index, fr.k, spec.name)
-            pose_tok = tok('pose', trav.index, fr.k, spec.name)
-            rows['ego_pose'].append(dict(token=pose_tok, **pose))
-            if spec is rig.lidar:
-                fname = f'data/LIDAR_TOP/{date}/{fr.k:05d}.bin'
-                nbytes += write_file(fname, fr.points.tobytes())
-                extra = dict(fileformat='bin', width=0, height=0)
-            else:
-                fname = f'data/{spec.name}/{date}/{fr.k:05d}.jpg'
-                nbytes += write_file(fname, encode_jpeg(fr.images[spec.name]))
-                extra = dict(fileformat='jpg', width=spec.hw[1], height=spec.hw[0])
-            per_sensor[spec.name].append(dict(
-                token=sd_tok, sample_token=lidar_sd, ego_pose_token=pose_tok,
-                calibrated_sensor_token=calib[spec.name], filename=fname, timestamp=ts,
-                is_key_frame=True, location_token=tok('location', place), bestpos=bestpos,
-                **extra))
+
+        def filename(spec, k=fr.k):
+            ext = 'bin' if spec is rig.lidar else 'jpg'
+            return f'data/{spec.name}/{date}/{k:05d}.{ext}'
+        nbytes += sensor_rows(fr, rig, tok, trav.index, ts, lidar_sd, calib, filename, 'jpg',
+                              write_file, rows['ego_pose'], per_sensor,
+                              extra=dict(location_token=tok('location', place),
+                                         bestpos=bestpos))
         for b in fr.boxes:
             ann_tok = tok('ann', trav.index, fr.k, b['uid'])
             inst_tok = tok('instance', trav.index, fr.k, b['uid'])
@@ -112,14 +101,9 @@ def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
                 token=inst_tok, category_token=tok('category', ITHACA_CLASSES[b['cls']]),
                 nbr_annotations=1, first_annotation_token=ann_tok,
                 last_annotation_token=ann_tok))
-    for i, row in enumerate(rows['sample']):
-        row['prev'] = rows['sample'][i - 1]['token'] if i else ''
-        row['next'] = rows['sample'][i + 1]['token'] if i + 1 < len(rows['sample']) else ''
+    chain(rows['sample'])
     for sd in per_sensor.values():
-        for i, row in enumerate(sd):
-            row['prev'] = sd[i - 1]['token'] if i else ''
-            row['next'] = sd[i + 1]['token'] if i + 1 < len(sd) else ''
-        rows['sample_data'] += sd
+        rows['sample_data'] += chain(sd)
     rows['scene'].append(dict(
         token=scene_tok, name=date, description=f'SynthTown commute on {date}',
         log_token=log_tok, nbr_samples=len(rows['sample']),

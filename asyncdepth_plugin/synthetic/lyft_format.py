@@ -9,7 +9,14 @@ import os.path as osp
 
 import numpy as np
 
-from .tables_common import chain, encode_jpeg, make_token, quat_wxyz, visibility_of, yaw_quat_wxyz
+from .tables_common import (
+    calibration_rows,
+    chain,
+    make_token,
+    sensor_rows,
+    visibility_of,
+    yaw_quat_wxyz,
+)
 
 __all__ = ['LYFT_VERSION', 'lyft_scene_rows', 'lyft_global_tables', 'LYFT_CATEGORIES']
 
@@ -39,41 +46,23 @@ def lyft_scene_rows(world, trav, frames, write_file):
     scene_tok, log_tok = tok('scene', trav.index), tok('log', trav.index)
     vehicle = f'host-a{100 + trav.index % 20:03d}'
     rig = world.rig
-    calib = {}
     rows = dict(calibrated_sensor=[], ego_pose=[], sample=[], sample_data=[],
                 sample_annotation=[], instance=[], scene=[], log=[])
-    for spec in [rig.lidar] + rig.cameras:
-        m = spec.lidar2ego if spec is rig.lidar else spec.cam2ego
-        calib[spec.name] = tok('calib', trav.index, spec.name)
-        rows['calibrated_sensor'].append(dict(
-            token=calib[spec.name], sensor_token=tok('sensor', spec.name),
-            translation=[float(v) for v in m[:3, 3]], rotation=quat_wxyz(m[:3, :3]),
-            camera_intrinsic=[] if spec is rig.lidar else spec.K.tolist()))
+    rows['calibrated_sensor'], calib = calibration_rows(rig, tok, trav.index)
+    cam_index = {c.name: i for i, c in enumerate(rig.cameras)}
     per_sensor = {spec.name: [] for spec in [rig.lidar] + rig.cameras}
     tracks, nbytes = {}, 0
     for fr in frames:
         ts = float(round((trav.start_time + fr.t) * 1e6))
         sample_tok = tok('sample', trav.index, fr.k)
         rows['sample'].append(dict(token=sample_tok, timestamp=ts, scene_token=scene_tok))
-        pose = dict(translation=[float(v) for v in fr.ego2global[:3, 3]],
-                    rotation=quat_wxyz(fr.ego2global[:3, :3]), timestamp=ts)
-        for spec in [rig.lidar] + rig.cameras:
-            sd_tok = tok('sd', trav.index, fr.k, spec.name)
-            pose_tok = tok('pose', trav.index, fr.k, spec.name)
-            rows['ego_pose'].append(dict(token=pose_tok, **pose))
+
+        def filename(spec, ts=ts):
             if spec is rig.lidar:
-                fname = f'lidar/{vehicle}_lidar1_{int(ts)}.bin'
-                nbytes += write_file(fname, fr.points.tobytes())
-                extra = dict(fileformat='bin', width=0, height=0)
-            else:
-                cam_i = [c.name for c in rig.cameras].index(spec.name)
-                fname = f'images/{vehicle}_cam{cam_i}_{int(ts)}.jpeg'
-                nbytes += write_file(fname, encode_jpeg(fr.images[spec.name]))
-                extra = dict(fileformat='jpeg', width=spec.hw[1], height=spec.hw[0])
-            per_sensor[spec.name].append(dict(
-                token=sd_tok, sample_token=sample_tok, ego_pose_token=pose_tok,
-                calibrated_sensor_token=calib[spec.name], filename=fname, timestamp=ts,
-                is_key_frame=True, **extra))
+                return f'lidar/{vehicle}_lidar1_{int(ts)}.bin'
+            return f'images/{vehicle}_cam{cam_index[spec.name]}_{int(ts)}.jpeg'
+        nbytes += sensor_rows(fr, rig, tok, trav.index, ts, sample_tok, calib, filename,
+                              'jpeg', write_file, rows['ego_pose'], per_sensor)
         for b in fr.boxes:
             ann_tok = tok('ann', trav.index, fr.k, b['uid'])
             centre = b['bottom'] + np.array([0.0, 0.0, b['size'][2] / 2])

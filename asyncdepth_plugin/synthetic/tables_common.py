@@ -6,7 +6,8 @@ import numpy as np
 from PIL import Image
 from pyquaternion import Quaternion
 
-__all__ = ['make_token', 'quat_wxyz', 'yaw_quat_wxyz', 'encode_jpeg', 'chain', 'visibility_of']
+__all__ = ['make_token', 'quat_wxyz', 'yaw_quat_wxyz', 'encode_jpeg', 'chain', 'visibility_of',
+           'calibration_rows', 'sensor_rows']
 
 
 def make_token(seed, *parts):
@@ -41,3 +42,58 @@ def chain(rows):
 def visibility_of(num_pts):
     """nuScenes-style visibility token '1'..'4' from the number of LiDAR points."""
     return '4' if num_pts >= 20 else '3' if num_pts >= 8 else '2' if num_pts >= 2 else '1'
+
+
+def calibration_rows(rig, tok, drive):
+    """calibrated_sensor rows of one drive's rig, and channel -> calibration token."""
+    rows, calib = [], {}
+    for spec in [rig.lidar] + rig.cameras:
+        m = spec.lidar2ego if spec is rig.lidar else spec.cam2ego
+        calib[spec.name] = tok('calib', drive, spec.name)
+        rows.append(dict(token=calib[spec.name], sensor_token=tok('sensor', spec.name),
+                         translation=[float(v) for v in m[:3, 3]], rotation=quat_wxyz(m[:3, :3]),
+                         camera_intrinsic=[] if spec is rig.lidar else spec.K.tolist()))
+    return rows, calib
+
+
+def sensor_rows(fr, rig, tok, drive, ts, sample_tok, calib, filename, image_format,
+                write_file, ego_pose_rows, per_sensor, extra=None):
+    """Write one keyframe's sensor files; append its ego_pose and sample_data rows.
+
+    Args:
+        fr (FrameData): The keyframe.
+        rig (Rig): Sensors.
+        tok (Callable): Token maker.
+        drive (int): Drive index.
+        ts (float | int): Timestamp in microseconds.
+        sample_tok (str): The sample's token.
+        calib (dict[str, str]): Channel -> calibrated_sensor token.
+        filename (Callable[[spec], str]): File name of a channel's data, relative to the
+            tables' data root.
+        image_format (str): 'jpeg' or 'jpg' (the fileformat field).
+        write_file (Callable[[str, bytes], int]): Writes a file, returns its size.
+        ego_pose_rows (list): Receives one ego_pose row per channel.
+        per_sensor (dict[str, list]): Receives one sample_data row per channel.
+        extra (dict, optional): Fields added to every sample_data row.
+
+    Returns:
+        int: Bytes written.
+    """
+    pose = dict(translation=[float(v) for v in fr.ego2global[:3, 3]],
+                rotation=quat_wxyz(fr.ego2global[:3, :3]), timestamp=ts)
+    nbytes = 0
+    for spec in [rig.lidar] + rig.cameras:
+        pose_tok = tok('pose', drive, fr.k, spec.name)
+        ego_pose_rows.append(dict(token=pose_tok, **pose))
+        fname = filename(spec)
+        if spec is rig.lidar:
+            nbytes += write_file(fname, fr.points.tobytes())
+            fields = dict(fileformat='bin', width=0, height=0)
+        else:
+            nbytes += write_file(fname, encode_jpeg(fr.images[spec.name]))
+            fields = dict(fileformat=image_format, width=spec.hw[1], height=spec.hw[0])
+        per_sensor[spec.name].append(dict(
+            token=tok('sd', drive, fr.k, spec.name), sample_token=sample_tok,
+            ego_pose_token=pose_tok, calibrated_sensor_token=calib[spec.name], filename=fname,
+            timestamp=ts, is_key_frame=True, **fields, **(extra or {})))
+    return nbytes

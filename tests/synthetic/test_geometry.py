@@ -10,9 +10,9 @@ import pytest
 import torch
 from lyft_dataset_sdk.lyftdataset import LyftDataset
 from mmcv.ops import points_in_boxes_cpu
-from nuscenes.utils.geometry_utils import transform_matrix
 from pyquaternion import Quaternion
 
+from asyncdepth_plugin.datasets.converters import sensor_poses
 from asyncdepth_plugin.synthetic import SynthTown, get_preset
 from asyncdepth_plugin.synthetic.scene import RayScene
 from asyncdepth_plugin.synthetic.sensors import render_camera
@@ -30,12 +30,8 @@ def world():
 
 
 def sensor2global(lyft, sd_token):
-    sd = lyft.get('sample_data', sd_token)
-    pose = lyft.get('ego_pose', sd['ego_pose_token'])
-    cs = lyft.get('calibrated_sensor', sd['calibrated_sensor_token'])
-    ego2global = transform_matrix(pose['translation'], Quaternion(pose['rotation']))
-    s2e = transform_matrix(cs['translation'], Quaternion(cs['rotation']))
-    return ego2global @ s2e, ego2global, cs
+    s2e, e2g, _, cs = sensor_poses(lyft, sd_token)
+    return e2g @ s2e, e2g, cs
 
 
 def scene_samples(lyft, name):
