@@ -1,0 +1,94 @@
+"""render_depth: known projections, the max rule, edge cases, and a slow reference."""
+import numpy as np
+import pytest
+import torch
+
+from asyncdepth_plugin.ops import render_depth
+
+# a camera looking along LiDAR +x: camera x = -lidar y, camera y = -lidar z, z = lidar x
+LIDAR2CAM = torch.tensor([[0.0, -1.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0],
+                          [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+K = torch.tensor([[100.0, 0.0, 32.0, 0.0], [0.0, 100.0, 24.0, 0.0],
+                  [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+HW = (48, 64)
+
+
+def reference(points, lidar2img, hw, min_depth=1e-5):
+    """Slow pure-Python rendering: the definition, point by point."""
+    n, (h, w) = lidar2img.shape[0], hw
+    out = np.full((n, h, w), -1.0)
+    for c in range(n):
+        for p in points:
+            q = lidar2img[c] @ np.array([p[0], p[1], p[2], 1.0])
+            z = q[2]
+            if z <= min_depth:
+                continue
+            u, v = int(np.floor(q[0] / z)), int(np.floor(q[1] / z))
+            if 0 <= u < w and 0 <= v < h:
+                out[c, v, u] = max(out[c, v, u], z)
+    return out
+
+
+def test_known_points_land_on_known_pixels():
+    pts = torch.tensor([[10.0, 0.0, 0.0],       # on the axis: principal point (32, 24)
+                        [5.0, -1.0, 0.5],       # u = 32 + 100 * 1/5 = 52, v = 24 - 10 = 14
+                        [20.0, 2.0, -1.0]])     # u = 32 - 10 = 22,       v = 24 + 5 = 29
+    d = render_depth(pts, (K @ LIDAR2CAM)[None], HW)
+    assert d.shape == (1, 48, 64)
+    assert d[0, 24, 32] == 10.0 and d[0, 14, 52] == 5.0 and d[0, 29, 22] == 20.0
+    assert (d == -1).sum() == 48 * 64 - 3
+
+
+def test_farthest_point_wins_and_order_does_not_matter():
+    pts = torch.tensor([[10.0, 0.0, 0.0], [30.0, 0.0, 0.0], [20.0, 0.0, 0.0]])
+    a = render_depth(pts, (K @ LIDAR2CAM)[None], HW)
+    b = render_depth(pts.flip(0), (K @ LIDAR2CAM)[None], HW)
+    assert a[0, 24, 32] == 30.0 and torch.equal(a, b)
+
+
+def test_behind_the_camera_and_outside_the_image_are_dropped():
+    pts = torch.tensor([[-10.0, 0.0, 0.0],      # behind
+                        [0.0, 0.0, 0.0],        # on the camera plane
+                        [1.0, -5.0, 0.0],       # far right: u = 532
+                        [2.0, 0.0, 2.0]])       # far up: v = -76
+    assert (render_depth(pts, (K @ LIDAR2CAM)[None], HW) == -1).all()
+
+
+def test_matches_the_slow_reference_on_random_points_and_cameras():
+    rng = np.random.default_rng(0)
+    pts = np.concatenate([rng.uniform(-30, 30, (3000, 3)), np.zeros((3000, 2))], 1)
+    pts[:, 2] *= 0.1
+    mats = []
+    for yaw in (0.0, 1.0, -2.5):
+        c, s = np.cos(yaw), np.sin(yaw)
+        rz = np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+        mats.append(K.numpy().astype(np.float64) @ LIDAR2CAM.numpy() @ rz)
+    l2i = np.stack(mats)
+    ours = render_depth(torch.tensor(pts, dtype=torch.float64), torch.tensor(l2i), HW)
+    ref = reference(pts, l2i, HW)
+    np.testing.assert_array_equal(ours.numpy() > 0, ref > 0)     # the same pixels filled
+    np.testing.assert_allclose(ours.numpy(), ref, rtol=1e-12)   # the same depths
+    assert (ours > 0).sum() > 100
+
+
+def test_inputs_untouched_empty_inputs_and_bad_shapes():
+    pts = torch.tensor([[10.0, 0.0, 0.0, 0.5]])
+    l2i = (K @ LIDAR2CAM)[None].clone()
+    before = (pts.clone(), l2i.clone())
+    render_depth(pts, l2i, HW)
+    assert torch.equal(pts, before[0]) and torch.equal(l2i, before[1])
+    assert (render_depth(torch.zeros(0, 3), l2i, HW) == -1).all()
+    with pytest.raises(ValueError, match='points'):
+        render_depth(torch.zeros(5, 2), l2i, HW)
+    with pytest.raises(ValueError, match='lidar2img'):
+        render_depth(pts, torch.eye(4), HW)
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason='needs CUDA')
+def test_cuda_matches_cpu():
+    rng = np.random.default_rng(1)
+    pts = torch.tensor(rng.uniform(-30, 30, (5000, 3)), dtype=torch.float32)
+    l2i = (K @ LIDAR2CAM)[None]
+    cpu = render_depth(pts, l2i, HW)
+    gpu = render_depth(pts.cuda(), l2i.cuda(), HW)
+    assert gpu.is_cuda and torch.equal(cpu, gpu.cpu())
