@@ -1,0 +1,3 @@
+from .past_traversals import LoadPastTraversals, PastTraversalNoise
+
+__all__ = ['LoadPastTraversals', 'PastTraversalNoise']

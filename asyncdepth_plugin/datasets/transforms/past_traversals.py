@@ -1,0 +1,131 @@
+"""Transforms that load past traversals into the current LiDAR frame and perturb them.
+
+Shape legend: T traversals (``num_traversals``), P_t points of traversal t.
+"""
+import numpy as np
+from mmcv.transforms import BaseTransform
+from mmdet3d.registry import TRANSFORMS
+
+from ..traversals.store import read_frame
+
+__all__ = ['LoadPastTraversals', 'PastTraversalNoise']
+
+
+@TRANSFORMS.register_module()
+class LoadPastTraversals(BaseTransform):
+    """Load up to ``num_traversals`` past traversals of the sample from the traversal store.
+
+    Each traversal's frames (one per along-road offset) are moved into the CURRENT LiDAR
+    frame (``inv(lidar2global) @ past_lidar2global``) and concatenated.
+
+    Selection: ``select='random'`` (training) draws a random subset of the best
+    ``top_k`` traversals (all when None); ``select='first'`` (testing) always takes the
+    first ``num_traversals``, deterministically. With fewer than ``num_traversals``:
+    ``fill='mask'`` (default) pads with empty traversals whose mask is False;
+    ``fill='repeat'`` repeats the available ones cyclically (the authors' way, no mask
+    information). With none: ``num_traversals`` empty traversals, all masked.
+
+    Required keys: ``past_traversals`` (list of dicts with ``frames``: store tokens),
+    ``traversal_store``, ``lidar2global`` (4, 4).
+    Added keys: ``past_points`` (list of T float32 arrays (P_t, 3), current LiDAR frame),
+    ``past_mask`` (T,) bool.
+
+    Args:
+        num_traversals (int): T, the number of traversals produced. Defaults to 5.
+        select (str): 'random' or 'first'. Defaults to 'first'.
+        top_k (int, optional): With 'random', draw from the best top_k only.
+        fill (str): 'mask' or 'repeat'. Defaults to 'mask'.
+    """
+
+    def __init__(self, num_traversals=5, select='first', top_k=None, fill='mask'):
+        if num_traversals < 1:
+            raise ValueError(f'num_traversals must be >= 1, got {num_traversals}')
+        if select not in ('random', 'first'):
+            raise ValueError(f"select must be 'random' or 'first', got {select!r}")
+        if fill not in ('mask', 'repeat'):
+            raise ValueError(f"fill must be 'mask' or 'repeat', got {fill!r}")
+        self.num_traversals, self.select, self.top_k, self.fill = (num_traversals, select,
+                                                                   top_k, fill)
+
+    def _choose(self, travs):
+        if self.select == 'first':
+            return list(travs[:self.num_traversals])
+        pool = list(travs[:self.top_k]) if self.top_k else list(travs)
+        k = min(self.num_traversals, len(pool))
+        idx = np.random.permutation(len(pool))[:k]
+        return [pool[i] for i in idx]
+
+    def transform(self, results):
+        store = results['traversal_store']
+        cur = np.asarray(results['lidar2global'], dtype=np.float64)
+        global2cur = np.linalg.inv(cur)
+        chosen = self._choose(results.get('past_traversals', []))
+        points = []
+        for trav in chosen:
+            parts = []
+            for tok in trav['frames']:
+                pts, past2global = read_frame(store, tok)
+                m = global2cur @ past2global
+                parts.append((pts.astype(np.float64) @ m[:3, :3].T + m[:3, 3]).astype(
+                    np.float32))
+            points.append(np.concatenate(parts) if parts else np.zeros((0, 3), np.float32))
+        mask = [True] * len(points)
+        if len(points) < self.num_traversals:
+            missing = self.num_traversals - len(points)
+            if self.fill == 'repeat' and points:
+                points += [points[i % len(points)] for i in range(missing)]
+                mask += [True] * missing
+            else:
+                points += [np.zeros((0, 3), np.float32) for _ in range(missing)]
+                mask += [False] * missing
+        results['past_points'] = points
+        results['past_mask'] = np.array(mask, dtype=bool)
+        return results
+
+    def __repr__(self):
+        return (f'{self.__class__.__name__}(num_traversals={self.num_traversals}, '
+                f'select={self.select!r}, top_k={self.top_k}, fill={self.fill!r})')
+
+
+@TRANSFORMS.register_module()
+class PastTraversalNoise(BaseTransform):
+    """Simulated localisation error of the past traversals (the paper's robustness study).
+
+    One draw per sample, applied to every past point (current LiDAR frame): a translation
+    along a random unit vector with length ~ N(0, sigma_t) and a yaw about the LiDAR z axis
+    ~ N(0, sigma_r degrees). Usable at test time and as training augmentation.
+
+    Required / modified keys: ``past_points`` (list of (P_t, 3) arrays; replaced, not
+    written into). Added key: ``past_noise`` dict(translation (3,), yaw (rad)).
+
+    Args:
+        sigma_t (float): Translation std in metres. Defaults to 0.
+        sigma_r (float): Yaw std in degrees. Defaults to 0.
+        seed (int, optional): With a seed, the draw of a sample depends only on
+            (seed, sample_idx): the same noise every epoch and in any worker order.
+    """
+
+    def __init__(self, sigma_t=0.0, sigma_r=0.0, seed=None):
+        if sigma_t < 0 or sigma_r < 0:
+            raise ValueError(f'sigmas must be >= 0, got sigma_t={sigma_t}, sigma_r={sigma_r}')
+        self.sigma_t, self.sigma_r, self.seed = float(sigma_t), float(sigma_r), seed
+
+    def transform(self, results):
+        if self.seed is None:
+            rng = np.random.default_rng(np.random.randint(2**31))
+        else:
+            rng = np.random.default_rng([self.seed, int(results.get('sample_idx', 0))])
+        direction = rng.normal(size=3)
+        direction /= max(np.linalg.norm(direction), 1e-12)
+        t = direction * rng.normal(0.0, self.sigma_t) if self.sigma_t else np.zeros(3)
+        yaw = np.deg2rad(rng.normal(0.0, self.sigma_r)) if self.sigma_r else 0.0
+        c, s = np.cos(yaw), np.sin(yaw)
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        results['past_points'] = [(p.astype(np.float64) @ rot.T + t).astype(np.float32)
+                                  for p in results['past_points']]
+        results['past_noise'] = dict(translation=t, yaw=float(yaw))
+        return results
+
+    def __repr__(self):
+        return (f'{self.__class__.__name__}(sigma_t={self.sigma_t}, sigma_r={self.sigma_r}, '
+                f'seed={self.seed})')

@@ -1,0 +1,88 @@
+"""LoadPastTraversals and PastTraversalNoise on SynthTown tiny, through the dataset."""
+import os.path as osp
+
+import numpy as np
+import pytest
+from mmdet3d.registry import DATASETS, TRANSFORMS
+
+from asyncdepth_plugin.datasets.traversals.store import read_frame
+
+
+@pytest.fixture(scope='module')
+def sample(prepared_lyft):
+    raw, out, _ = prepared_lyft
+    ds = DATASETS.build(dict(type='LyftResplitDataset', data_root=osp.join(raw, 'v1.01-train'),
+                             ann_file=osp.join(out, 'lyft_infos_test.pkl'), test_mode=True,
+                             pipeline=[]))
+    # a sample with the most traversals
+    best = max(range(len(ds)), key=lambda i: len(ds.get_data_info(i)['past_traversals']))
+    return ds[best]
+
+
+def load(results, **kw):
+    return TRANSFORMS.build(dict(type='LoadPastTraversals', **kw))(dict(results))
+
+
+def test_points_come_to_the_current_lidar_frame(sample):
+    out = load(sample, num_traversals=5)
+    n = len(sample['past_traversals'])
+    assert 2 <= n < 5
+    assert out['past_mask'].tolist() == [True] * n + [False] * (5 - n)
+    assert all(len(p) == 0 for p in out['past_points'][n:])
+    cur = np.asarray(sample['lidar2global'])
+    parts = []
+    for tok in sample['past_traversals'][0]['frames']:
+        pts, l2g = read_frame(sample['traversal_store'], tok)
+        m = np.linalg.inv(cur) @ l2g
+        parts.append(pts @ m[:3, :3].T + m[:3, 3])
+    np.testing.assert_allclose(out['past_points'][0], np.concatenate(parts), atol=1e-4)
+    # the past drive passed within 3 m: its points surround the current LiDAR
+    centre = np.median(out['past_points'][0][:, :2], axis=0)
+    assert np.linalg.norm(centre) < 25.0
+
+
+def test_first_is_deterministic_random_draws_from_the_best(sample):
+    a, b = load(sample, num_traversals=2), load(sample, num_traversals=2)
+    assert all(np.array_equal(x, y) for x, y in zip(a['past_points'], b['past_points']))
+    np.random.seed(0)
+    sizes = {len(load(sample, num_traversals=1, select='random')['past_points'][0])
+             for _ in range(20)}
+    assert len(sizes) > 1                       # different traversals drawn
+    best = load(sample, num_traversals=1)['past_points'][0]
+    for _ in range(5):
+        got = load(sample, num_traversals=1, select='random', top_k=1)['past_points'][0]
+        assert np.array_equal(got, best)
+
+
+def test_repeat_fill_and_zero_traversals(sample):
+    out = load(sample, num_traversals=5, fill='repeat')
+    n = len(sample['past_traversals'])
+    assert out['past_mask'].all()
+    assert np.array_equal(out['past_points'][n], out['past_points'][0])
+    empty = dict(sample, past_traversals=[])
+    for fill in ('mask', 'repeat'):
+        out = load(empty, num_traversals=3, fill=fill)
+        assert out['past_mask'].tolist() == [False] * 3
+        assert all(p.shape == (0, 3) for p in out['past_points'])
+
+
+def test_noise_translation_and_yaw(sample):
+    base = load(sample, num_traversals=2)
+    zero = TRANSFORMS.build(dict(type='PastTraversalNoise'))(dict(base))
+    assert all(np.array_equal(a, b) for a, b in zip(zero['past_points'], base['past_points']))
+    shift = TRANSFORMS.build(dict(type='PastTraversalNoise', sigma_t=0.2, seed=1))
+    a, b = shift(dict(base)), shift(dict(base))
+    assert np.array_equal(a['past_points'][0], b['past_points'][0])     # seeded per sample
+    d = a['past_points'][0] - base['past_points'][0]
+    np.testing.assert_allclose(d, np.broadcast_to(d[0], d.shape), atol=1e-4)  # one shift
+    np.testing.assert_allclose(d[0], a['past_noise']['translation'], atol=1e-4)
+    other = shift(dict(base, sample_idx=base['sample_idx'] + 1))
+    assert not np.allclose(other['past_noise']['translation'], a['past_noise']['translation'])
+    rot = TRANSFORMS.build(dict(type='PastTraversalNoise', sigma_r=1.0, seed=2))(dict(base))
+    p, q = base['past_points'][1], rot['past_points'][1]
+    np.testing.assert_allclose(np.linalg.norm(q[:, :2], axis=1),
+                               np.linalg.norm(p[:, :2], axis=1), rtol=1e-4, atol=1e-3)
+    np.testing.assert_allclose(q[:, 2], p[:, 2], atol=1e-5)
+    assert rot['past_noise']['yaw'] != 0.0
+    with pytest.raises(ValueError, match='sigma'):
+        TRANSFORMS.build(dict(type='PastTraversalNoise', sigma_t=-1))
