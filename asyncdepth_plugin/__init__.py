@@ -5,8 +5,9 @@ with ``custom_imports = dict(imports=['asyncdepth_plugin'])``) and applies the
 compatibility shims of :mod:`asyncdepth_plugin.compat`.
 """
 from . import compat
-from . import datasets  # noqa: F401  (registers DATASETS)
+from . import datasets  # noqa: F401  (registers DATASETS, TRANSFORMS)
 from . import evaluation  # noqa: F401  (registers METRICS)
+from . import models  # noqa: F401  (registers MODELS)
 from .registry_utils import registered_components
 from .version import __version__
 

@@ -1,0 +1,114 @@
+"""Featurizing past-traversal depth maps and pooling them across traversals (paper sec. 3.3).
+
+Shape legend: B batch, T traversals, H x W input, C channels, h_l x w_l level l.
+
+Input depth maps are raw metres with -1 where empty (``ops.render_depth``); a validity
+mask (B, T) marks real traversals (LoadPastTraversals pads with masked empty ones).
+"""
+import torch
+import torch.nn.functional as F
+from mmdet3d.registry import MODELS
+from mmengine.model import BaseModule
+
+__all__ = ['DepthFeaturizer', 'DownsampleAverage', 'pool_traversals']
+
+
+def pool_traversals(feats, mask, mode='mean'):
+    """Order-invariant pooling over traversals.
+
+    Args:
+        feats (Tensor): (B, T, C, h, w).
+        mask (Tensor): (B, T) bool, True for real traversals.
+        mode (str): 'mean' (masked mean; the paper's default) or 'max' (masked max).
+
+    Returns:
+        Tensor: (B, C, h, w); zeros for a sample without any real traversal.
+    """
+    m = mask.to(feats.dtype)[:, :, None, None, None]
+    if mode == 'mean':
+        return (feats * m).sum(1) / m.sum(1).clamp(min=1.0)
+    if mode == 'max':
+        neg = torch.finfo(feats.dtype).min
+        pooled = feats.masked_fill(~mask[:, :, None, None, None], neg).amax(1)
+        return torch.where(mask.any(1)[:, None, None, None], pooled, torch.zeros_like(pooled))
+    raise ValueError(f"mode must be 'mean' or 'max', got {mode!r}")
+
+
+@MODELS.register_module()
+class DepthFeaturizer(BaseModule):
+    """ResNet (1 input channel) + optional FPN over each traversal's depth map, then pooled.
+
+    Args:
+        backbone (dict): An mmdet backbone config; default ResNet-18, in_channels 1, as
+            the authors (``norm_eval=True``: BN statistics frozen; set
+            ``norm_cfg.requires_grad`` for their "bn_grad" variant). A local pretrained
+            checkpoint goes in ``backbone.init_cfg = dict(type='Pretrained',
+            checkpoint=PATH)``; with the authors' ``resnet18_v1c`` the deep-stem conv1/bn1
+            do not match and stay random while layer1-4 load (non-strict).
+        neck (dict, optional): An mmdet neck (default FPN [64, 128, 256, 512] -> 128, start
+            level 1, 5 outputs: strides 8..128, as the authors). None: backbone levels.
+        pool (str): 'mean' or 'max' across traversals.
+        init_cfg (dict, optional): mmengine init config.
+    """
+
+    def __init__(self,
+                 backbone=dict(type='mmdet.ResNet', depth=18, in_channels=1, num_stages=4,
+                               out_indices=(0, 1, 2, 3), style='pytorch', norm_eval=True,
+                               norm_cfg=dict(type='BN', requires_grad=True), init_cfg=None),
+                 neck=dict(type='mmdet.FPN', in_channels=[64, 128, 256, 512],
+                           out_channels=128, start_level=1, add_extra_convs='on_output',
+                           num_outs=5, relu_before_extra_convs=True),
+                 pool='mean', init_cfg=None):
+        super().__init__(init_cfg=init_cfg)
+        if pool not in ('mean', 'max'):
+            raise ValueError(f"pool must be 'mean' or 'max', got {pool!r}")
+        self.backbone = MODELS.build(backbone)
+        self.neck = MODELS.build(neck) if neck is not None else None
+        self.pool = pool
+
+    def forward(self, depth, mask):
+        """Pooled depth features.
+
+        Args:
+            depth (Tensor): (B, T, H, W) depth maps (metres, -1 empty).
+            mask (Tensor): (B, T) bool.
+
+        Returns:
+            tuple[Tensor]: per level (B, C, h_l, w_l).
+        """
+        if depth.dim() != 4 or mask.shape != depth.shape[:2]:
+            raise ValueError(f'depth must be (B, T, H, W) and mask (B, T); got '
+                             f'{tuple(depth.shape)} and {tuple(mask.shape)}')
+        b, t, h, w = depth.shape
+        x = depth.reshape(b * t, 1, h, w)
+        feats = self.backbone(x)
+        if self.neck is not None:
+            feats = self.neck(feats)
+        return tuple(pool_traversals(f.view(b, t, *f.shape[1:]), mask.bool(), self.pool)
+                     for f in feats)
+
+
+@MODELS.register_module()
+class DownsampleAverage(BaseModule):
+    """The non-learned "Down.+Avg." ablation: each depth map bilinearly resized to every
+    level, averaged over the real traversals: one channel per level.
+
+    Args:
+        strides (Sequence[int]): Level strides (FCOS3D: 8, 16, 32, 64, 128).
+    """
+
+    def __init__(self, strides=(8, 16, 32, 64, 128), init_cfg=None):
+        super().__init__(init_cfg=init_cfg)
+        self.strides = tuple(strides)
+
+    def forward(self, depth, mask, sizes=None):
+        """Args: depth (B, T, H, W), mask (B, T), sizes: optional per-level (h_l, w_l)
+        (default ceil(H / stride)). Returns: tuple of (B, 1, h_l, w_l)."""
+        b, t, h, w = depth.shape
+        x = depth.reshape(b * t, 1, h, w)
+        sizes = sizes or [(-(-h // s), -(-w // s)) for s in self.strides]
+        out = []
+        for size in sizes:
+            d = F.interpolate(x, size=tuple(size), mode='bilinear', align_corners=False)
+            out.append(pool_traversals(d.view(b, t, 1, *d.shape[-2:]), mask.bool(), 'mean'))
+        return tuple(out)

@@ -1,0 +1,52 @@
+"""Fusing depth features with image features, level by level (paper sec. 3.3).
+
+Shape legend: B batch, C_i image channels, C_d depth channels, h_l x w_l level l.
+"""
+import torch
+import torch.nn as nn
+from mmdet3d.registry import MODELS
+from mmengine.model import BaseModule
+
+__all__ = ['FusionConcat']
+
+
+@MODELS.register_module()
+class FusionConcat(BaseModule):
+    """Concatenate depth features to image features per level.
+
+    With ``out_channels`` each level is projected back by a 1x1 conv, so an unchanged head
+    (``in_channels = out_channels``) fits; without it the output has C_i + C_d channels and
+    the head's ``in_channels`` must be widened (the authors' way: 256 + 128 = 384).
+
+    Args:
+        img_channels (int): C_i. Required with ``out_channels``.
+        depth_channels (int): C_d. Required with ``out_channels``.
+        out_channels (int, optional): Channels after the 1x1 projection.
+        num_levels (int): Number of levels (for the projections). Defaults to 5.
+    """
+
+    def __init__(self, img_channels=None, depth_channels=None, out_channels=None,
+                 num_levels=5, init_cfg=None):
+        super().__init__(init_cfg=init_cfg)
+        self.out_channels = out_channels
+        if out_channels is not None:
+            if img_channels is None or depth_channels is None:
+                raise ValueError('out_channels needs img_channels and depth_channels')
+            self.proj = nn.ModuleList(
+                nn.Conv2d(img_channels + depth_channels, out_channels, 1)
+                for _ in range(num_levels))
+
+    def forward(self, img_feats, depth_feats):
+        """Args: img_feats, depth_feats: tuples of (B, C, h_l, w_l). Returns: the fused
+        tuple, (B, C_i + C_d or out_channels, h_l, w_l) per level."""
+        if len(img_feats) != len(depth_feats):
+            raise ValueError(f'{len(img_feats)} image levels but {len(depth_feats)} depth '
+                             'levels')
+        out = []
+        for lvl, (fi, fd) in enumerate(zip(img_feats, depth_feats)):
+            if fi.shape[0] != fd.shape[0] or fi.shape[-2:] != fd.shape[-2:]:
+                raise ValueError(f'level {lvl}: image features {tuple(fi.shape)} and depth '
+                                 f'features {tuple(fd.shape)} differ in batch or size')
+            x = torch.cat([fi, fd.to(fi.dtype)], 1)
+            out.append(self.proj[lvl](x) if self.out_channels is not None else x)
+        return tuple(out)

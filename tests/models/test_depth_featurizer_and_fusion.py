@@ -1,0 +1,69 @@
+"""DepthFeaturizer, DownsampleAverage, FusionConcat: shapes, masked pooling, gradients."""
+import pytest
+import torch
+from mmdet3d.registry import MODELS
+
+from asyncdepth_plugin.models import pool_traversals
+
+
+def test_masked_mean_ignores_missing_traversals_and_max_too():
+    feats = torch.randn(2, 3, 4, 5, 6)
+    mask = torch.tensor([[True, False, True], [False, False, False]])
+    mean = pool_traversals(feats, mask, 'mean')
+    torch.testing.assert_close(mean[0], (feats[0, 0] + feats[0, 2]) / 2)
+    assert torch.equal(mean[1], torch.zeros_like(mean[1]))           # nothing real: zeros
+    poisoned = feats.clone()
+    poisoned[0, 1] = 1e6                                             # a masked traversal
+    torch.testing.assert_close(pool_traversals(poisoned, mask, 'mean'), mean)
+    mx = pool_traversals(poisoned, mask, 'max')
+    torch.testing.assert_close(mx[0], torch.maximum(feats[0, 0], feats[0, 2]))
+    assert torch.equal(mx[1], torch.zeros_like(mx[1]))
+    with pytest.raises(ValueError, match='mode'):
+        pool_traversals(feats, mask, 'median')
+
+
+def test_depth_featurizer_levels_match_an_fcos3d_fpn():
+    model = MODELS.build(dict(type='DepthFeaturizer'))
+    model.train()
+    depth = torch.full((2, 3, 64, 96), -1.0)
+    depth[:, :, 40:, :] = torch.linspace(2, 30, 24)[:, None]
+    mask = torch.tensor([[True, True, False], [True, False, False]])
+    out = model(depth, mask)
+    assert [tuple(o.shape) for o in out] == [(2, 128, 8, 12), (2, 128, 4, 6), (2, 128, 2, 3),
+                                             (2, 128, 1, 2), (2, 128, 1, 1)]
+    sum(o.sum() for o in out).backward()
+    assert model.backbone.conv1.weight.grad.abs().sum() > 0
+    assert model.backbone.conv1.in_channels == 1
+    # a masked traversal's content does not change the output (eval: BN statistics fixed)
+    model.eval()
+    with torch.no_grad():
+        a = model(depth, mask)
+        d2 = depth.clone()
+        d2[0, 2] = 50.0
+        b = model(d2, mask)
+    for x, y in zip(a, b):
+        torch.testing.assert_close(x, y)
+    with pytest.raises(ValueError, match='mask'):
+        model(depth, mask[:, :2])
+
+
+def test_downsample_average_values():
+    model = MODELS.build(dict(type='DownsampleAverage', strides=(8, 16)))
+    depth = torch.stack([torch.full((32, 48), 10.0), torch.full((32, 48), 20.0),
+                         torch.full((32, 48), 99.0)])[None]
+    out = model(depth, torch.tensor([[True, True, False]]))
+    assert [tuple(o.shape) for o in out] == [(1, 1, 4, 6), (1, 1, 2, 3)]
+    assert torch.allclose(out[0], torch.full_like(out[0], 15.0))
+
+
+def test_fusion_concat_and_projection():
+    img = (torch.randn(2, 256, 8, 12), torch.randn(2, 256, 4, 6))
+    dep = (torch.randn(2, 128, 8, 12), torch.randn(2, 128, 4, 6))
+    widened = MODELS.build(dict(type='FusionConcat'))(img, dep)
+    assert widened[0].shape == (2, 384, 8, 12)
+    assert torch.equal(widened[1][:, :256], img[1]) and torch.equal(widened[1][:, 256:], dep[1])
+    proj = MODELS.build(dict(type='FusionConcat', img_channels=256, depth_channels=128,
+                             out_channels=256, num_levels=2))(img, dep)
+    assert [tuple(p.shape) for p in proj] == [(2, 256, 8, 12), (2, 256, 4, 6)]
+    with pytest.raises(ValueError, match='level 1'):
+        MODELS.build(dict(type='FusionConcat'))(img, (dep[0], dep[1][:, :, :3]))
