@@ -71,6 +71,9 @@ class PastTraversalDataset(Det3DDataset):
             base = super().parse_data_info(cam_info)
             base['lidar2cam'] = np.asarray(img['lidar2cam'])
             base['cam2img'] = np.asarray(img['cam2img'])
+            # kept apart: image transforms edit cam2img in place, the renderer needs the
+            # dataset's intrinsics plus the recorded augmentation
+            base['ori_cam2img'] = np.array(img['cam2img'], dtype=np.float64)
             out.append(base)
         return out
 

@@ -1,3 +1,4 @@
 from .past_traversals import LoadPastTraversals, PastTraversalNoise
+from .render_depth_maps import AsyncDepthRenderer, image_aug_matrix
 
-__all__ = ['LoadPastTraversals', 'PastTraversalNoise']
+__all__ = ['LoadPastTraversals', 'PastTraversalNoise', 'AsyncDepthRenderer', 'image_aug_matrix']
