@@ -1,4 +1,7 @@
+from .data_preprocessor import AsyncDepthDataPreprocessor
 from .depth_featurizer import DepthFeaturizer, DownsampleAverage, pool_traversals
+from .detectors import AsyncDepthFCOSMono3D, AsyncDepthMixin
 from .fusion import FusionConcat
 
-__all__ = ['DepthFeaturizer', 'DownsampleAverage', 'FusionConcat', 'pool_traversals']
+__all__ = ['DepthFeaturizer', 'DownsampleAverage', 'FusionConcat', 'pool_traversals',
+           'AsyncDepthDataPreprocessor', 'AsyncDepthMixin', 'AsyncDepthFCOSMono3D']

@@ -1,0 +1,41 @@
+"""Giving any mmdet3d image detector the AsyncDepth branch, by a mixin.
+
+``AsyncDepthMixin.extract_feat`` runs the detector's own feature extractor, the depth
+featurizer on ``past_depth`` / ``past_mask``, and the fusion; the head and losses are the
+detector's, unchanged. A new detector is one line: ``class X(AsyncDepthMixin, Base)``.
+"""
+from mmdet3d.models.detectors import FCOSMono3D
+from mmdet3d.registry import MODELS
+
+__all__ = ['AsyncDepthMixin', 'AsyncDepthFCOSMono3D']
+
+
+class AsyncDepthMixin:
+    """Mixin for detectors whose ``extract_feat(batch_inputs_dict)`` returns per-level
+    image features.
+
+    Args:
+        depth_featurizer (dict): A DepthFeaturizer (or DownsampleAverage) config.
+        fusion (dict): A FusionConcat config.
+        **kwargs: The detector's own arguments.
+    """
+
+    def __init__(self, depth_featurizer, fusion, **kwargs):
+        super().__init__(**kwargs)
+        self.depth_featurizer = MODELS.build(depth_featurizer)
+        self.fusion = MODELS.build(fusion)
+
+    def extract_feat(self, batch_inputs_dict):
+        img_feats = super().extract_feat(batch_inputs_dict)
+        if 'past_depth' not in batch_inputs_dict:
+            raise KeyError('AsyncDepth detectors need past_depth / past_mask inputs: add '
+                           'LoadPastTraversals, AsyncDepthRenderer and PackAsyncDepthInputs '
+                           '(keys past_depth, past_mask) to the pipeline')
+        depth_feats = self.depth_featurizer(batch_inputs_dict['past_depth'],
+                                            batch_inputs_dict['past_mask'])
+        return self.fusion(tuple(img_feats), depth_feats)
+
+
+@MODELS.register_module()
+class AsyncDepthFCOSMono3D(AsyncDepthMixin, FCOSMono3D):
+    """FCOS3D + AsyncDepth."""

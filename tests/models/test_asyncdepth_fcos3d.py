@@ -1,0 +1,82 @@
+"""FCOS3D + AsyncDepth by config alone: trains, validates with the paper's metric, and
+predicts deterministically in test mode, on SynthTown tiny through the real Runner."""
+import glob
+import json
+import os.path as osp
+
+import torch
+from conftest import REPO
+from mmengine.config import Config
+from mmengine.runner import Runner
+
+CONFIG = osp.join(REPO, 'configs', 'asyncdepth',
+                  'fcos3d-asyncdepth_r18_fpn_head-gn_1xb2-40it_synthtown-lyft-mono3d.py')
+
+
+def test_trains_evaluates_and_predicts(prepared_lyft, tmp_path):
+    raw, out, _ = prepared_lyft
+    cfg = Config.fromfile(CONFIG)
+    cfg.work_dir = str(tmp_path)
+    prefix = osp.join(raw, 'v1.01-train')
+    for loader, split in ((cfg.train_dataloader, 'train'), (cfg.test_dataloader, 'test'),
+                          (cfg.val_dataloader, 'test')):
+        loader.dataset.data_root = ''
+        loader.dataset.data_prefix = dict(pts=prefix, img=prefix)
+        loader.dataset.ann_file = osp.join(out, f'lyft_infos_{split}.pkl')
+    cfg.val_evaluator.ann_file = cfg.test_evaluator.ann_file = osp.join(
+        out, 'lyft_infos_test.pkl')
+    cfg.val_evaluator.camera_merge = dict(nms_thr=0.05, score_thr=0.0, max_num=500)
+    cfg.model.test_cfg.score_thr = 0.0
+    cfg.train_cfg.max_iters = 2
+    cfg.train_cfg.val_interval = 2
+    cfg.default_hooks.checkpoint.interval = 2
+    runner = Runner.from_cfg(cfg)
+    # validate on a few frames only: 12 camera samples = 2 frames x 6 cameras
+    runner._val_dataloader['dataset']['indices'] = 12
+    before = {n: p.detach().clone() for n, p in runner.model.named_parameters()}
+    runner.train()
+    model = runner.model
+    changed = {n for n, p in model.named_parameters() if not torch.equal(before[n], p)}
+    assert any(n.startswith('depth_featurizer.') for n in changed)
+    assert any(n.startswith('bbox_head.') for n in changed)
+    assert model.bbox_head.cls_convs[0].conv.in_channels == 384
+    reports = glob.glob(osp.join(str(tmp_path), '*', 'asyncdepth_eval', 'metrics.json'))
+    assert len(reports) == 1
+    res = json.load(open(reports[0]))
+    assert sum(res['num_pred']['0-50'].values()) > 0
+    assert set(res['AP']['0-50']) == {'car', 'truck', 'bus', 'bicycle', 'pedestrian'}
+
+    batch = next(iter(runner.val_dataloader))
+    model.eval()
+    with torch.no_grad():
+        data = model.data_preprocessor(batch, False)
+        assert data['inputs']['past_depth'].shape[:2] == (1, 5)
+        assert data['inputs']['past_depth'].shape[-2:] == data['inputs']['imgs'].shape[-2:]
+        a = model(**data, mode='predict')
+        b = model(**model.data_preprocessor(batch, False), mode='predict')
+    assert torch.equal(a[0].pred_instances_3d.bboxes_3d.tensor,
+                       b[0].pred_instances_3d.bboxes_3d.tensor)
+    assert len(a[0].pred_instances_3d.scores_3d) > 0
+
+
+def test_a_batch_without_any_traversal_trains(prepared_lyft, tmp_path):
+    raw, out, _ = prepared_lyft
+    cfg = Config.fromfile(CONFIG)
+    cfg.work_dir = str(tmp_path)
+    prefix = osp.join(raw, 'v1.01-train')
+    cfg.train_dataloader.dataset.update(data_root='', data_prefix=dict(pts=prefix, img=prefix),
+                                        ann_file=osp.join(out, 'lyft_infos_train.pkl'))
+    cfg.val_dataloader = cfg.test_dataloader = cfg.val_evaluator = cfg.test_evaluator = None
+    cfg.val_cfg = cfg.test_cfg = None
+    runner = Runner.from_cfg(cfg)
+    model = runner.model
+    batch = next(iter(runner.build_dataloader(cfg.train_dataloader)))
+    inputs = batch['inputs']
+    inputs['past_depth'] = [torch.full_like(d, -1.0) for d in inputs['past_depth']]
+    inputs['past_mask'] = [torch.zeros_like(m) for m in inputs['past_mask']]
+    model.train()
+    losses = model(**model.data_preprocessor(batch, True), mode='loss')
+    total = sum(v for k, v in losses.items() if 'loss' in k)
+    assert torch.isfinite(total)
+    total.backward()
+    assert model.bbox_head.conv_cls.weight.grad.abs().sum() > 0
