@@ -1,5 +1,6 @@
 """Benchmarks printed by tools/benchmark.py: ratios against references run in the same process.
 
+- ``featurizer``: forward latency with and without the AsyncDepth branch, same input.
 - ``render``: ``ops.render_depth`` on a Lyft-sized sample (6 cameras at 384 x 800, 5
   traversals x 3 frames, about 1 M points) on one CPU thread, against a straightforward
   numpy z-buffer (``np.maximum.at``) with the same rule; outputs must be identical.
@@ -11,7 +12,7 @@ import torch
 
 from .ops import render_depth
 
-__all__ = ['lyft_sized_sample', 'numpy_zbuffer', 'bench_render']
+__all__ = ['lyft_sized_sample', 'numpy_zbuffer', 'bench_render', 'bench_featurizer']
 
 
 def lyft_sized_sample(num_points=1_000_000, hw=(384, 800), seed=0):
@@ -72,3 +73,46 @@ def bench_render(num_points=1_000_000, hw=(384, 800), repeats=5, threads=1):
                 numpy_ms=1e3 * t_ref, render_depth_ms=1e3 * t_ours, speedup=t_ref / t_ours,
                 filled_pixels=int((ref > 0).sum()), same_pixels=same_pixels,
                 max_abs_diff=max_diff)
+
+
+def bench_featurizer(config, img_hw=(96, 128), num_traversals=5, repeats=5, threads=1):
+    """Forward latency of a detector with and without its AsyncDepth branch, same input.
+
+    Builds ``config``'s model (AsyncDepth) and the same detector with the depth branch
+    removed (its head's in_channels restored to the image channels); times one eval-mode
+    forward (features + head, without box decoding and NMS) of one image of ``img_hw``
+    with ``num_traversals`` depth maps.
+
+    Returns:
+        dict: ``with_ms``, ``without_ms``, ``overhead_ms``, ``overhead_pct`` and the sizes.
+    """
+    import copy
+
+    from mmdet3d.registry import MODELS
+    from mmengine.config import Config
+
+    torch.set_num_threads(threads)
+    cfg = Config.fromfile(config)
+    with_cfg = copy.deepcopy(cfg.model)
+    without_cfg = copy.deepcopy(cfg.model)
+    without_cfg.type = 'FCOSMono3D'
+    without_cfg.pop('depth_featurizer')
+    without_cfg.pop('fusion')
+    without_cfg.bbox_head.in_channels = without_cfg.neck.out_channels
+    h, w = img_hw
+    img = torch.rand(1, 3, h, w) * 255
+    depth = torch.rand(1, num_traversals, h, w) * 40
+    mask = torch.ones(1, num_traversals, dtype=torch.bool)
+    out = {}
+    for name, mcfg in (('with', with_cfg), ('without', without_cfg)):
+        model = MODELS.build(mcfg).eval()
+        inputs = dict(imgs=img) if name == 'without' else dict(imgs=img, past_depth=depth,
+                                                               past_mask=mask)
+        with torch.no_grad():
+            model.extract_feat(inputs)  # warm-up
+            t, _ = _best_of(lambda: model.bbox_head(model.extract_feat(inputs)), repeats)
+        out[f'{name}_ms'] = 1e3 * t
+    out.update(img_hw=img_hw, num_traversals=num_traversals, threads=threads,
+               overhead_ms=out['with_ms'] - out['without_ms'],
+               overhead_pct=100 * (out['with_ms'] / out['without_ms'] - 1))
+    return out
