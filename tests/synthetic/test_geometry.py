@@ -10,9 +10,8 @@ import pytest
 import torch
 from lyft_dataset_sdk.lyftdataset import LyftDataset
 from mmcv.ops import points_in_boxes_cpu
-from pyquaternion import Quaternion
 
-from asyncdepth_plugin.datasets.converters import sensor_poses
+from asyncdepth_plugin.datasets.converters import global_boxes_of, sensor_poses
 from asyncdepth_plugin.synthetic import SynthTown, get_preset
 from asyncdepth_plugin.synthetic.scene import RayScene
 from asyncdepth_plugin.synthetic.sensors import render_camera
@@ -52,14 +51,7 @@ def lidar_global(lyft, sample):
 
 
 def gt_boxes_global(lyft, sample):
-    boxes = []
-    for tok in sample['anns']:
-        a = lyft.get('sample_annotation', tok)
-        w, l, h = a['size']
-        yaw = Quaternion(a['rotation']).yaw_pitch_roll[0]
-        x, y, z = a['translation']
-        boxes.append([x, y, z - h / 2, l, w, h, yaw])
-    return np.array(boxes, dtype=np.float64).reshape(-1, 7)
+    return global_boxes_of(lyft, sample)[0]
 
 
 def in_boxes(points, boxes, margin=0.0):
