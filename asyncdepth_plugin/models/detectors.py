@@ -3,11 +3,13 @@
 ``AsyncDepthMixin.extract_feat`` runs the detector's own feature extractor, the depth
 featurizer on ``past_depth`` / ``past_mask``, and the fusion; the head and losses are the
 detector's, unchanged. A new detector is one line: ``class X(AsyncDepthMixin, Base)``.
+Without writing any class, ``dict(type='AsyncDepthDetector', base='SMOKEMono3D', ...)``
+composes the mixin with any registered detector by config.
 """
 from mmdet3d.models.detectors import FCOSMono3D
 from mmdet3d.registry import MODELS
 
-__all__ = ['AsyncDepthMixin', 'AsyncDepthFCOSMono3D']
+__all__ = ['AsyncDepthMixin', 'AsyncDepthFCOSMono3D', 'asyncdepth_detector']
 
 
 class AsyncDepthMixin:
@@ -39,3 +41,28 @@ class AsyncDepthMixin:
 @MODELS.register_module()
 class AsyncDepthFCOSMono3D(AsyncDepthMixin, FCOSMono3D):
     """FCOS3D + AsyncDepth."""
+
+
+_COMPOSED = {}
+
+
+@MODELS.register_module(name='AsyncDepthDetector')
+def asyncdepth_detector(base, depth_featurizer, fusion, **kwargs):
+    """Build ``base`` (a registered detector name) with the AsyncDepth branch.
+
+    Args:
+        base (str): Registered detector type, e.g. 'SMOKEMono3D' or 'FCOSMono3D'.
+        depth_featurizer (dict): Depth featurizer config.
+        fusion (dict): Fusion config.
+        **kwargs: The base detector's arguments.
+
+    Returns:
+        nn.Module: an instance of ``AsyncDepth<Base>`` (AsyncDepthMixin + the base class).
+    """
+    cls = MODELS.get(base)
+    if cls is None or not isinstance(cls, type):
+        raise KeyError(f'AsyncDepthDetector: base {base!r} is not a registered detector')
+    if cls not in _COMPOSED:
+        _COMPOSED[cls] = type(f'AsyncDepth{cls.__name__}', (AsyncDepthMixin, cls),
+                              {'__module__': __name__})
+    return _COMPOSED[cls](depth_featurizer=depth_featurizer, fusion=fusion, **kwargs)
