@@ -1,0 +1,36 @@
+"""The paper-setting configs load, keep the stock model, and build."""
+import os.path as osp
+
+import pytest
+from conftest import REPO
+from mmdet3d.registry import MODELS
+from mmengine.config import Config
+
+PAPER = {
+    'lyft': 'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb2-20e_lyft-resplit-mono3d.py',
+    'ithaca365': 'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb2-20e_ithaca365-mono3d.py',
+}
+
+
+@pytest.mark.parametrize('name', sorted(PAPER))
+def test_paper_config(name):
+    cfg = Config.fromfile(osp.join(REPO, 'configs', 'asyncdepth', PAPER[name]))
+    m = cfg.model
+    assert m.type == 'AsyncDepthFCOSMono3D'
+    assert m.backbone.depth == 101 and m.backbone.dcn.type == 'DCNv2'
+    assert m.backbone.stage_with_dcn == (False, False, True, True)
+    assert m.bbox_head.in_channels == 384 and m.bbox_head.bbox_code_size == 7
+    assert m.train_cfg.code_weight == [1.0, 1.0, 0.2, 1.0, 1.0, 1.0, 1.0]
+    assert cfg.optim_wrapper.optimizer.lr == 0.002 and cfg.train_cfg.max_epochs == 20
+    assert cfg.param_scheduler[1].milestones == [10, 15]
+    classes = ('car', 'pedestrian') if name == 'ithaca365' else (
+        'car', 'truck', 'bus', 'bicycle', 'pedestrian')
+    assert m.bbox_head.num_classes == len(classes)
+    assert tuple(cfg.train_dataloader.dataset.metainfo.classes) == classes
+    if name == 'ithaca365':
+        assert cfg.test_evaluator.visible_camera == 'cam0'
+        assert cfg.test_evaluator.only_accurate_localization
+        assert cfg.test_dataloader.dataset.type == 'Ithaca365Dataset'
+    model = MODELS.build(m)
+    assert type(model).__name__ == 'AsyncDepthFCOSMono3D'
+    assert model.depth_featurizer.backbone.conv1.in_channels == 1
