@@ -18,7 +18,7 @@ import os.path as osp
 import numpy as np
 from mmdet3d.datasets import Det3DDataset
 from mmdet3d.registry import DATASETS
-from mmdet3d.structures import CameraInstance3DBoxes
+from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
 
 __all__ = ['PastTraversalDataset', 'LyftResplitDataset', 'Ithaca365Dataset']
 
@@ -92,7 +92,6 @@ class PastTraversalDataset(Det3DDataset):
             if ann is None:
                 ann = dict(gt_bboxes_3d=np.zeros((0, 7), np.float32),
                            gt_labels_3d=np.zeros(0, np.int64))
-            from mmdet3d.structures import LiDARInstance3DBoxes
             ann['gt_bboxes_3d'] = LiDARInstance3DBoxes(ann['gt_bboxes_3d'], box_dim=7)
             return ann
         if ann is None:

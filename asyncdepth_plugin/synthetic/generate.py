@@ -39,7 +39,7 @@ def _init_worker(seed, preset, fmt, cut, single_thread=False):
     global _WORLD
     if single_thread:
         # one BLAS thread per worker: with several workers, numpy's threaded matmuls
-        # oversubscribe the cores (measured: 2 workers ran 1.8x slower than 1 without this)
+        # oversubscribe the cores (measured: 2 workers took 1.3x the wall time of 1 without it)
         from threadpoolctl import threadpool_limits
         threadpool_limits(limits=1)
     _WORLD = SynthTown(seed, preset, fmt, cut)

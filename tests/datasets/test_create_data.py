@@ -48,10 +48,6 @@ def test_lyft_resplit_is_geographic_and_history_stays_in_its_split(prepared_lyft
             assert {t['scene'] for t in f['past_traversals']} <= own - {f['scene']}
 
 
-def _pose_xy(store, tok):
-    return read_frame(store, tok)[1][:2, 3]
-
-
 @pytest.mark.parametrize('name,offsets', [('lyft', (0, -20, 20)), ('ithaca365', (0, 10, 20))])
 def test_every_sample_has_two_traversals_at_the_offsets(prepared_lyft, prepared_ithaca, name,
                                                         offsets):

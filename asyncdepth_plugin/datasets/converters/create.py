@@ -45,7 +45,7 @@ def _scene_samples(db, scene):
 
 
 def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene_samples,
-            split_of, index_kwargs, drop_counts, workers, step, on_truncated, progress,
+            split_of, index_kwargs, scene_drops, workers, step, on_truncated, progress,
             extra_meta):
     split_names = ['test', 'train']
     for split in split_names:
@@ -53,14 +53,16 @@ def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene
             raise ValueError(f'{name}: the {split!r} split is empty (no scene assigned to '
                              f'it; check the split settings {extra_meta})')
     index, dropped = build_traversal_index(frames, **index_kwargs)
-    summary = dict(dataset=name, splits={}, offsets=list(index_kwargs['offsets']))
+    # frames of scenes dropped before any split (crossing the cut, 1920-px cameras)
+    summary = dict(dataset=name, splits={}, offsets=list(index_kwargs['offsets']),
+                   scene_drops=dict(scene_drops))
     by_token = {f.token: f for f in frames}
     store_dir = osp.join(out_dir, 'traversal_store')
     jobs, seen = [], set()
     bar = tqdm(total=len(index), unit='sample', disable=not progress, desc=f'{name} infos')
     for split in split_names:
         data_list, kept = [], 0
-        reasons = Counter(drop_counts.get(split, {}))
+        reasons = Counter()
         for scene_name, samples in scene_samples.items():
             if split_of.get(scene_name) != split:
                 continue
@@ -167,10 +169,8 @@ def create_lyft(root, out_dir, cut_y=1000.0, exclude_1920=True, offsets=(0.0, -2
         if exclude_1920 and int(front['width']) == 1920:
             scene_drops['1920-wide cameras'] += len(samples)
             continue
-        ys = []
-        for s in samples:
-            _, e2g, _, _ = sensor_poses(db, s['data']['LIDAR_TOP'])
-            ys.append(e2g[1, 3])
+        xys = [sensor_poses(db, s['data']['LIDAR_TOP'])[1][:2, 3].copy() for s in samples]
+        ys = [xy[1] for xy in xys]
         if min(ys) >= cut_y:
             split = 'train'
         elif max(ys) < cut_y:
@@ -180,19 +180,17 @@ def create_lyft(root, out_dir, cut_y=1000.0, exclude_1920=True, offsets=(0.0, -2
             continue
         split_of[scene['name']] = split
         scene_samples[scene['name']] = samples
-        for k, s in enumerate(samples):
-            _, e2g, _, _ = sensor_poses(db, s['data']['LIDAR_TOP'])
+        for k, (s, xy) in enumerate(zip(samples, xys)):
             frames.append(TraversalFrame(token=s['data']['LIDAR_TOP'], scene=scene['name'],
-                                         order=k, xy=e2g[:2, 3].copy(), split=split))
+                                         order=k, xy=xy, split=split))
     if not frames:
         raise ValueError(f'Lyft {root}: no scene lies wholly on one side of y = {cut_y}')
-    drops = {split: dict(scene_drops) for split in ('train', 'test')}
     return _finish(db, 'lyft', data_root, out_dir, LYFT_CLASSES, LYFT_CAMERAS, 5, frames,
                    scene_samples, split_of,
                    dict(offsets=tuple(offsets), max_dist=max_dist,
                         offset_tolerance=offset_tolerance, max_candidates=max_candidates,
                         min_traversals=min_traversals, rank_by='distance'),
-                   drops, workers, step, on_truncated, progress,
+                   scene_drops, workers, step, on_truncated, progress,
                    dict(cut_y=cut_y, exclude_1920=exclude_1920))
 
 
@@ -226,7 +224,6 @@ def create_ithaca365(root, out_dir, test_dates=None, train_dates=None,
     split_of = {d: 'train' for d in train_dates}
     split_of.update({d: 'test' for d in test_dates})
     scene_samples, frames = {}, []
-    drops = {'train': Counter(), 'test': Counter()}
     for scene in db.scene:
         if scene['name'] not in split_of:
             continue
@@ -249,6 +246,6 @@ def create_ithaca365(root, out_dir, test_dates=None, train_dates=None,
                            location_based=True,
                            history_splits={'train': ['train'], 'test': ['train', 'test']},
                            excluded_history_scenes=tuple(ignored_history_dates)),
-                      {k: dict(v) for k, v in drops.items()}, workers, step, on_truncated,
+                      {}, workers, step, on_truncated,
                       progress, dict(test_dates=list(test_dates), train_dates=train_dates))
     return summary
