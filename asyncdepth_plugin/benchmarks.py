@@ -1,10 +1,16 @@
 """Benchmarks printed by tools/benchmark.py: ratios against references run in the same process.
 
-- ``featurizer``: forward latency with and without the AsyncDepth branch, same input.
 - ``render``: ``ops.render_depth`` on a Lyft-sized sample (6 cameras at 384 x 800, 5
   traversals x 3 frames, about 1 M points) on one CPU thread, against a straightforward
-  numpy z-buffer (``np.maximum.at``) with the same rule; outputs must be identical.
+  numpy z-buffer (``np.maximum.at``) with the same rule; outputs must be identical. The
+  sample is timed twice: in scan order (as a spinning LiDAR writes its points, which the
+  renderer's culling relies on) and shuffled.
+- ``featurizer``: forward latency and peak memory with and without the AsyncDepth branch,
+  same input, each variant in a fresh process.
 """
+import copy
+import multiprocessing
+import resource
 import time
 
 import numpy as np
@@ -12,15 +18,13 @@ import torch
 
 from .ops import render_depth
 
-__all__ = ['lyft_sized_sample', 'numpy_zbuffer', 'bench_render', 'bench_featurizer']
+__all__ = ['lyft_sized_sample', 'ring_cameras', 'numpy_zbuffer', 'bench_render',
+           'bench_featurizer']
 
 
-def lyft_sized_sample(num_points=1_000_000, hw=(384, 800), seed=0):
-    """Points around the ego (P, 3) and 6 ring cameras' lidar2img (6, 4, 4), float32."""
-    rng = np.random.default_rng(seed)
-    r = 60.0 * np.sqrt(rng.random(num_points))
-    a = rng.uniform(-np.pi, np.pi, num_points)
-    pts = np.stack([r * np.cos(a), r * np.sin(a), rng.uniform(-2.0, 5.0, num_points)], 1)
+def ring_cameras(hw=(384, 800)):
+    """(6, 4, 4) float32 lidar2img of six ring cameras (Lyft-like: 0, +-55, +-110, 180
+    degrees of yaw, about 70 degrees of horizontal field of view) at the LiDAR origin."""
     h, w = hw
     k = np.array([[0.72 * w, 0, w / 2, 0], [0, 0.72 * w, 0.55 * h, 0], [0, 0, 1, 0],
                   [0, 0, 0, 1.0]])
@@ -30,7 +34,36 @@ def lyft_sized_sample(num_points=1_000_000, hw=(384, 800), seed=0):
         c, s = np.cos(-yaw), np.sin(-yaw)
         rz = np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
         mats.append(k @ axes @ rz)
-    return pts.astype(np.float32), np.stack(mats).astype(np.float32)
+    return np.stack(mats).astype(np.float32)
+
+
+def lyft_sized_sample(traversals=5, offsets=(-20.0, 0.0, 20.0), beams=64, columns=1100,
+                      seed=0):
+    """Past points of one Lyft-sized sample, (P, 3) float32 in the current LiDAR frame.
+
+    Each of ``traversals`` x ``len(offsets)`` frames is a spinning-LiDAR sweep in scan
+    order (column by column, every beam per column) taken ``offset`` metres along the
+    road from the current pose, with a lateral and yaw error of its traversal: the ground
+    1.8 m below the sensor, and per column an obstacle (a wall, a car) 6-60 m away; returns
+    beyond 80 m are dropped. 5 x 3 frames of 64 x 1100 rays give about 1 M points.
+    """
+    rng = np.random.default_rng(seed)
+    elev = np.deg2rad(np.linspace(-25.0, 15.0, beams))
+    azim = np.linspace(-np.pi, np.pi, columns, endpoint=False)
+    clouds = []
+    for _ in range(traversals):
+        lateral, yaw = rng.normal(0.0, 1.5), rng.normal(0.0, 0.02)
+        for off in offsets:
+            az, el = np.meshgrid(azim, elev, indexing='ij')            # (columns, beams)
+            ground = np.where(el < -0.01, 1.8 / np.tan(-np.minimum(el, -0.01)), np.inf)
+            obstacle = rng.uniform(6.0, 60.0, (columns, 1)) / np.cos(el)
+            rng_m = np.minimum(ground, obstacle) * rng.uniform(0.99, 1.01, el.shape)
+            keep = rng_m < 80.0
+            r, a, e = rng_m[keep], az[keep] + yaw, el[keep]
+            clouds.append(np.stack([r * np.cos(e) * np.cos(a) + off,
+                                    r * np.cos(e) * np.sin(a) + lateral,
+                                    r * np.sin(e)], 1))
+    return np.concatenate(clouds).astype(np.float32)
 
 
 def numpy_zbuffer(points, lidar2img, hw, min_depth=1e-5):
@@ -59,60 +92,81 @@ def _best_of(fn, repeats):
     return best, out
 
 
-def bench_render(num_points=1_000_000, hw=(384, 800), repeats=5, threads=1):
-    """Time both renderers on one thread; returns a dict of figures."""
+def bench_render(repeats=5, threads=1, hw=(384, 800), **sample_kw):
+    """Time both renderers on one thread, in scan order and shuffled; a dict of figures."""
     torch.set_num_threads(threads)
-    pts, l2i = lyft_sized_sample(num_points, hw)
-    t_ref, ref = _best_of(lambda: numpy_zbuffer(pts, l2i, hw), repeats)
-    tp, tl = torch.from_numpy(pts), torch.from_numpy(l2i)
-    t_ours, ours = _best_of(lambda: render_depth(tp, tl, hw), repeats)
-    ours = ours.numpy()
-    same_pixels = bool(np.array_equal(ours > 0, ref > 0))
-    max_diff = float(np.abs(ours - ref).max())
-    return dict(points=num_points, cameras=len(l2i), hw=hw, threads=threads,
-                numpy_ms=1e3 * t_ref, render_depth_ms=1e3 * t_ours, speedup=t_ref / t_ours,
-                filled_pixels=int((ref > 0).sum()), same_pixels=same_pixels,
-                max_abs_diff=max_diff)
+    l2i = ring_cameras(hw)
+    scan = lyft_sized_sample(**sample_kw)
+    shuffled = scan[np.random.default_rng(1).permutation(len(scan))]
+    out = dict(points=len(scan), cameras=len(l2i), hw=hw, threads=threads)
+    for order, pts in (('scan', scan), ('shuffled', shuffled)):
+        t_ref, ref = _best_of(lambda: numpy_zbuffer(pts, l2i, hw), repeats)
+        tp, tl = torch.from_numpy(pts), torch.from_numpy(l2i)
+        t_ours, ours = _best_of(lambda: render_depth(tp, tl, hw), repeats)
+        ours = ours.numpy()
+        out[order] = dict(numpy_ms=1e3 * t_ref, render_depth_ms=1e3 * t_ours,
+                          speedup=t_ref / t_ours, filled_pixels=int((ref > 0).sum()),
+                          identical=bool(np.array_equal(ours, ref)))
+    return out
 
 
 def bench_featurizer(config, img_hw=(96, 128), num_traversals=5, repeats=5, threads=1):
-    """Forward latency of a detector with and without its AsyncDepth branch, same input.
+    """Forward latency and peak memory of an FCOS3D + AsyncDepth config with and without
+    its depth branch, same input.
 
-    Builds ``config``'s model (AsyncDepth) and the same detector with the depth branch
-    removed (its head's in_channels restored to the image channels); times one eval-mode
-    forward (features + head, without box decoding and NMS) of one image of ``img_hw``
-    with ``num_traversals`` depth maps.
+    The variant without the branch is the same detector as ``FCOSMono3D`` with the head's
+    in_channels restored to the image neck's. Each variant runs in a fresh process (so
+    that peak memory is its own): it builds the model, times one eval-mode forward
+    (features + head, no box decoding or NMS) of one image of ``img_hw`` with
+    ``num_traversals`` depth maps, best of ``repeats`` after a warm-up, and reads the
+    process's peak resident memory.
 
     Returns:
-        dict: ``with_ms``, ``without_ms``, ``overhead_ms``, ``overhead_pct`` and the sizes.
+        dict: ``with`` / ``without`` (``ms``, ``model_mb`` resident after building,
+        ``peak_mb`` the process's peak), ``overhead_ms``, ``overhead_pct`` and the sizes.
     """
-    import copy
+    ctx = multiprocessing.get_context('spawn')
+    out = dict(img_hw=tuple(img_hw), num_traversals=num_traversals, threads=threads)
+    for variant in ('without', 'with'):
+        with ctx.Pool(1) as pool:
+            out[variant] = pool.apply(_featurizer_variant, (config, variant, tuple(img_hw),
+                                                             num_traversals, repeats, threads))
+    out['overhead_ms'] = out['with']['ms'] - out['without']['ms']
+    out['overhead_pct'] = 100 * (out['with']['ms'] / out['without']['ms'] - 1)
+    return out
 
+
+def _resident_mb():
+    with open('/proc/self/statm') as f:
+        return int(f.read().split()[1]) * resource.getpagesize() / 2**20
+
+
+def _featurizer_variant(config, variant, img_hw, num_traversals, repeats, threads):
+    """One variant of :func:`bench_featurizer`, in its own process."""
     from mmdet3d.registry import MODELS
+    from mmdet3d.utils import register_all_modules
     from mmengine.config import Config
 
+    import asyncdepth_plugin  # noqa: F401  (registers the plugin in the child)
+
+    register_all_modules(init_default_scope=True)
     torch.set_num_threads(threads)
-    cfg = Config.fromfile(config)
-    with_cfg = copy.deepcopy(cfg.model)
-    without_cfg = copy.deepcopy(cfg.model)
-    without_cfg.type = 'FCOSMono3D'
-    without_cfg.pop('depth_featurizer')
-    without_cfg.pop('fusion')
-    without_cfg.bbox_head.in_channels = without_cfg.neck.out_channels
+    mcfg = copy.deepcopy(Config.fromfile(config).model)
+    if variant == 'without':
+        mcfg.type = 'FCOSMono3D'
+        mcfg.pop('depth_featurizer')
+        mcfg.pop('fusion')
+        mcfg.bbox_head.in_channels = mcfg.neck.out_channels
+    model = MODELS.build(mcfg).eval()
+    model_mb = _resident_mb()
     h, w = img_hw
-    img = torch.rand(1, 3, h, w) * 255
-    depth = torch.rand(1, num_traversals, h, w) * 40
-    mask = torch.ones(1, num_traversals, dtype=torch.bool)
-    out = {}
-    for name, mcfg in (('with', with_cfg), ('without', without_cfg)):
-        model = MODELS.build(mcfg).eval()
-        inputs = dict(imgs=img) if name == 'without' else dict(imgs=img, past_depth=depth,
-                                                               past_mask=mask)
-        with torch.no_grad():
-            model.extract_feat(inputs)  # warm-up
-            t, _ = _best_of(lambda: model.bbox_head(model.extract_feat(inputs)), repeats)
-        out[f'{name}_ms'] = 1e3 * t
-    out.update(img_hw=img_hw, num_traversals=num_traversals, threads=threads,
-               overhead_ms=out['with_ms'] - out['without_ms'],
-               overhead_pct=100 * (out['with_ms'] / out['without_ms'] - 1))
-    return out
+    gen = torch.Generator().manual_seed(0)
+    inputs = dict(imgs=torch.rand(1, 3, h, w, generator=gen) * 255)
+    if variant == 'with':
+        inputs.update(past_depth=torch.rand(1, num_traversals, h, w, generator=gen) * 40,
+                      past_mask=torch.ones(1, num_traversals, dtype=torch.bool))
+    with torch.no_grad():
+        model.bbox_head(model.extract_feat(inputs))  # warm-up
+        t, _ = _best_of(lambda: model.bbox_head(model.extract_feat(inputs)), repeats)
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return dict(ms=1e3 * t, model_mb=model_mb, peak_mb=peak_mb)

@@ -1,34 +1,60 @@
 """Print the project's benchmarks (ratios against references measured in the same run).
 
-    python tools/benchmark.py [--points 1000000] [--repeats 5] [--skip-render]
+    python tools/benchmark.py [--repeats 5] [--only render|featurizer]
+        [--paper-hw 384 800] [--paper-repeats 2]
+
+Figures are for one CPU thread; docs/benchmarks.md records a run.
 """
 import argparse
 import os.path as osp
 
 from asyncdepth_plugin.benchmarks import bench_featurizer, bench_render
 
-CONFIG = osp.join(osp.dirname(osp.abspath(__file__)), '..', 'configs', 'asyncdepth',
-                  'fcos3d-asyncdepth_r18_fpn_head-gn_1xb2-40it_synthtown-lyft-mono3d.py')
+CONFIGS = osp.join(osp.dirname(osp.abspath(__file__)), '..', 'configs', 'asyncdepth')
+SYNTHTOWN = osp.join(CONFIGS,
+                     'fcos3d-asyncdepth_r18_fpn_head-gn_1xb2-40it_synthtown-lyft-mono3d.py')
+PAPER = osp.join(CONFIGS,
+                 'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb2-20e_lyft-resplit-mono3d.py')
+
+
+def print_render(repeats):
+    r = bench_render(repeats=repeats)
+    print(f"render_depth: a Lyft-sized sample, {r['points']} points (5 traversals x 3 "
+          f"frames), {r['cameras']} cameras at {r['hw'][0]}x{r['hw'][1]}, "
+          f"{r['threads']} thread, best of {repeats}")
+    for order in ('scan', 'shuffled'):
+        o = r[order]
+        print(f"  {order + ' order:':16s} numpy z-buffer {o['numpy_ms']:7.1f} ms, "
+              f"ops.render_depth {o['render_depth_ms']:7.1f} ms, speed-up "
+              f"{o['speedup']:.2f}x, identical output: {o['identical']} "
+              f"({o['filled_pixels']} filled pixels)")
+
+
+def print_featurizer(name, config, hw, repeats):
+    f = bench_featurizer(config, img_hw=hw, repeats=repeats)
+    print(f"featurizer overhead, {name}, one image {hw[0]}x{hw[1]}, {f['num_traversals']} "
+          f"traversals, {f['threads']} thread, best of {repeats}, each variant in its own "
+          f"process:")
+    for v in ('without', 'with'):
+        print(f"  {v + ' AsyncDepth:':20s} {f[v]['ms']:9.1f} ms; resident after build "
+              f"{f[v]['model_mb']:7.0f} MB, peak {f[v]['peak_mb']:7.0f} MB")
+    print(f"  overhead {f['overhead_ms']:.1f} ms ({f['overhead_pct']:+.0f} %); peak memory "
+          f"{f['with']['peak_mb'] - f['without']['peak_mb']:+.0f} MB")
+
 
 if __name__ == '__main__':
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--points', type=int, default=1_000_000)
     parser.add_argument('--repeats', type=int, default=5)
-    parser.add_argument('--skip-render', action='store_true')
+    parser.add_argument('--only', choices=('render', 'featurizer'))
+    parser.add_argument('--paper-hw', type=int, nargs=2, default=(384, 800),
+                        help='input of the paper-sized (R101-DCN) featurizer run')
+    parser.add_argument('--paper-repeats', type=int, default=2)
     a = parser.parse_args()
-    for hw in ((96, 128), (384, 800)):
-        f = bench_featurizer(CONFIG, img_hw=hw, repeats=a.repeats)
-        print(f"featurizer overhead, SynthTown FCOS3D+AsyncDepth config (R18 image and depth "
-              f"backbones), one image {hw[0]}x{hw[1]}, {f['num_traversals']} traversals, "
-              f"{f['threads']} thread, best of {a.repeats}:")
-        print(f"  without AsyncDepth: {f['without_ms']:8.1f} ms; with: {f['with_ms']:8.1f} ms; "
-              f"overhead {f['overhead_ms']:.1f} ms ({f['overhead_pct']:+.0f} %)")
-    if a.skip_render:
-        raise SystemExit(0)
-    r = bench_render(a.points, repeats=a.repeats)
-    print(f"render_depth: {r['points']} points, {r['cameras']} cameras at "
-          f"{r['hw'][0]}x{r['hw'][1]}, {r['threads']} thread, best of {a.repeats}")
-    print(f"  numpy z-buffer (np.maximum.at): {r['numpy_ms']:8.1f} ms")
-    print(f"  ops.render_depth (torch):       {r['render_depth_ms']:8.1f} ms")
-    print(f"  speed-up: {r['speedup']:.1f}x; same filled pixels: {r['same_pixels']}; "
-          f"max |difference|: {r['max_abs_diff']:.2e} m ({r['filled_pixels']} filled pixels)")
+    if a.only in (None, 'render'):
+        print_render(a.repeats)
+    if a.only in (None, 'featurizer'):
+        for hw in ((96, 128), (384, 800)):
+            print_featurizer('SynthTown config (R18 image backbone, R18 + FPN depth branch)',
+                             SYNTHTOWN, hw, a.repeats)
+        print_featurizer('paper-sized config (R101-caffe-DCN image backbone, R18 + FPN '
+                         'depth branch)', PAPER, tuple(a.paper_hw), a.paper_repeats)

@@ -1,22 +1,34 @@
 """Rendering point clouds into per-camera depth maps (AsyncDepth, paper eq. 1).
 
-Shape legend: P points, N cameras, H x W pixels of the FINAL network input.
+Shape legend: P points, N cameras, H x W pixels of the FINAL network input, C chunks.
 
 Projection: for a point p (LiDAR frame, homogeneous), ``q = lidar2img @ p`` with
 ``lidar2img = img_aug @ cam2img @ lidar2cam`` (the image augmentation acts on the first two
 rows only), depth ``z = q[2]`` is the camera-frame z, and the pixel is
 ``(floor(q[0] / z), floor(q[1] / z))``. Points with ``z <= min_depth`` (behind the camera)
-and points outside ``0 <= u < W, 0 <= v < H`` are dropped. When several points fall in one
-pixel the FARTHEST wins (max depth, which favours the static background of past
-traversals); pixels without a point are -1. The result does not depend on the order of the
-points (max is order-free), the inputs are never modified, and no device is named: the
-output lives where ``points`` lives.
+and points outside ``0 <= u < W, 0 <= v < H`` are dropped, and so are non-finite points.
+When several points fall in one pixel the FARTHEST wins (max depth, which favours the
+static background of past traversals); pixels without a point are -1. The result does not
+depend on the order of the points (max is order-free), the inputs are never modified, and
+no device is named: the output lives where ``points`` lives.
+
+Speed (docs/benchmarks.md): point clouds come in scan order, so runs of consecutive points
+are spatially compact. The points are cut into chunks of ``CHUNK`` consecutive points; a
+chunk whose bounding box lies wholly outside a camera's frustum (one of the five planes
+``z = min_depth``, ``u = 0``, ``v = 0``, ``u = W``, ``v = H``) is skipped for that camera,
+and only the other chunks are projected. The test is conservative (with a relative
+margin), so the output is exactly that of projecting every point; only the time depends
+on the order. Points that project outside the image land in a one-pixel border of the
+buffer, which is cut off at the end, so no per-point mask is compacted.
 """
 import torch
 
-__all__ = ['render_depth', 'EMPTY_DEPTH']
+__all__ = ['render_depth', 'EMPTY_DEPTH', 'CHUNK']
 
 EMPTY_DEPTH = -1.0
+CHUNK = 32                   # consecutive points per culling chunk (a power of two)
+_CULL_MARGIN = 1e-3          # relative slack of the chunk-frustum test
+_EXACT_FLOAT_INDEX = 2**24   # flat indices below this are exact in float32
 
 
 def render_depth(points, lidar2img, img_hw, min_depth=1e-5):
@@ -42,22 +54,84 @@ def render_depth(points, lidar2img, img_hw, min_depth=1e-5):
         raise ValueError(f'img_hw must be positive, got {img_hw}')
     dtype = points.dtype if points.is_floating_point() else torch.float32
     n = lidar2img.shape[0]
-    out = torch.full((n * h * w, ), EMPTY_DEPTH, dtype=dtype, device=points.device)
-    if points.shape[0] == 0 or n == 0:
-        return out.view(n, h, w)
-    xyz1 = torch.cat([points[:, :3].to(dtype), points.new_ones(points.shape[0], 1, dtype=dtype)],
-                     1)                                                    # (P, 4)
-    proj = lidar2img.to(device=points.device, dtype=dtype)[:, :3, :]     # (N, 3, 4)
-    q = (proj.reshape(n * 3, 4) @ xyz1.T).view(n, 3, -1)                 # one GEMM: (N, 3, P)
-    out = out.view(n, h * w)
-    for c in range(n):
-        qx, qy, z = q[c, 0], q[c, 1], q[c, 2]
-        # in front and inside the image, tested before dividing (cheap on all points)
-        sel = ((z > min_depth) & (qx >= 0) & (qy >= 0) & (qx < z * w) & (qy < z * h)
-               ).nonzero().squeeze(1)
-        zs = z[sel]
-        u, v = torch.floor(qx[sel] / zs), torch.floor(qy[sel] / zs)
-        ok = (u < w) & (v < h)               # rounding at the right and bottom edges
-        out[c].scatter_reduce_(0, (v[ok] * w + u[ok]).long(), zs[ok], reduce='amax',
-                               include_self=True)
-    return out.view(n, h, w)
+    # a one-pixel border around the image absorbs the points that miss it
+    out = torch.full((n, (h + 2) * (w + 2)), EMPTY_DEPTH, dtype=dtype, device=points.device)
+    if points.shape[0] > 0 and n > 0:
+        xyz = points[:, :3].to(dtype).contiguous()
+        proj = lidar2img.to(device=points.device, dtype=dtype)[:, :3, :]     # (N, 3, 4)
+        num_chunks = xyz.shape[0] // CHUNK
+        chunks = xyz[:num_chunks * CHUNK].view(num_chunks, CHUNK, 3)
+        tail = xyz[num_chunks * CHUNK:]
+        visible = _visible_chunks(chunks, proj, (h, w), min_depth)         # (C, N)
+        for c in range(n):
+            ids = visible[:, c].nonzero().squeeze(1)
+            if ids.numel() == num_chunks:
+                _splat(out[c], xyz, proj[c], (h, w), min_depth)
+                continue
+            if ids.numel():
+                _splat(out[c], chunks.index_select(0, ids).view(-1, 3), proj[c], (h, w),
+                       min_depth)
+            if tail.shape[0]:
+                _splat(out[c], tail, proj[c], (h, w), min_depth)
+    return out.view(n, h + 2, w + 2)[:, 1:-1, 1:-1].contiguous()
+
+
+def _frustum_planes(proj, img_hw, min_depth):
+    """(N, 5, 4) planes, each >= 0 on the points a camera can see: ``z - min_depth``,
+    ``q_u``, ``q_v``, ``W z - q_u``, ``H z - q_v`` (``q = proj @ p``, ``z = q[2]``)."""
+    h, w = img_hw
+    qu, qv, z = proj[:, 0], proj[:, 1], proj[:, 2]
+    z_shift = torch.zeros_like(z)
+    z_shift[:, 3] = min_depth
+    return torch.stack([z - z_shift, qu, qv, w * z - qu, h * z - qv], 1)
+
+
+def _visible_chunks(chunks, proj, img_hw, min_depth):
+    """(C, N) bool: whether chunk i may hold a point that camera j sees (conservative).
+
+    A chunk is culled for a camera when the whole of its bounding box lies on the negative
+    side of one frustum plane, i.e. when the plane's maximum over the box is negative.
+    """
+    num_chunks, n = chunks.shape[0], proj.shape[0]
+    if num_chunks == 0:
+        return torch.zeros(0, n, dtype=torch.bool, device=chunks.device)
+    lo, hi = _chunk_bounds(chunks)
+    planes = _frustum_planes(proj, img_hw, min_depth).reshape(n * 5, 4)
+    normal, offset = planes[:, :3], planes[:, 3]
+    centre, half = (lo + hi) * 0.5, (hi - lo) * 0.5
+    best = torch.addmm(offset, centre, normal.T) + half @ normal.abs().T       # (C, 5N)
+    scale = (centre.abs() + half) @ normal.abs().T + offset.abs()
+    visible = (best + _CULL_MARGIN * scale >= 0).view(num_chunks, n, 5).all(2)
+    # a chunk holding a non-finite point has no finite box: let the exact test drop it
+    bad = ~torch.isfinite(lo).all(1) | ~torch.isfinite(hi).all(1)
+    return visible | bad[:, None]
+
+
+def _chunk_bounds(chunks):
+    """Per-chunk (C, 3) minimum and maximum, by pairwise halving (contiguous halves)."""
+    num_chunks, size = chunks.shape[:2]
+    lo = hi = chunks.reshape(num_chunks, size * 3)
+    while size > 1:
+        size //= 2
+        lo = torch.minimum(lo[:, :size * 3], lo[:, size * 3:])
+        hi = torch.maximum(hi[:, :size * 3], hi[:, size * 3:])
+    return lo, hi
+
+
+def _splat(out, xyz, proj, img_hw, min_depth):
+    """Project ``xyz`` (K, 3) with ``proj`` (3, 4) and max-reduce the depths into the
+    bordered flat buffer ``out`` ((H + 2) * (W + 2),), in place."""
+    h, w = img_hw
+    q = torch.addmm(proj[:, 3:], proj[:, :3], xyz.T)                          # (3, K)
+    z = q[2]
+    uv = torch.floor(q[:2] / z)
+    uv.nan_to_num_(nan=-1.0)                             # non-finite points: the border
+    uv[0].clamp_(-1.0, float(w))                         # misses go to the border
+    uv[1].clamp_(-1.0, float(h))
+    if (h + 2) * (w + 2) < _EXACT_FLOAT_INDEX:
+        idx = torch.add(uv[0], uv[1], alpha=w + 2).add_(w + 3).long()
+    else:
+        uvl = uv.long()
+        idx = torch.add(uvl[0], uvl[1], alpha=w + 2).add_(w + 3)
+    idx.masked_fill_(~(z > min_depth), 0)                # behind the camera, or NaN depth
+    out.scatter_reduce_(0, idx, z, reduce='amax', include_self=True)

@@ -32,7 +32,7 @@ train_pipeline = [
     dict(type='LoadAnnotations3D', with_bbox=True, with_label=True, with_attr_label=True,
          with_bbox_3d=True, with_label_3d=True, with_bbox_depth=True),
     dict(type='LoadPastTraversals', num_traversals=num_traversals, select='random'),
-    dict(type='mmdet.Resize', scale_factor=1.0),
+    dict(type='Resize3D', scale_factor=1.0),
     dict(type='RandomFlip3D', flip_ratio_bev_horizontal=0.5),
     dict(type='AsyncDepthRenderer'),
     dict(type='PackAsyncDepthInputs',
@@ -42,7 +42,7 @@ train_pipeline = [
 test_pipeline = [
     dict(type='LoadImageFromFileMono3D'),
     dict(type='LoadPastTraversals', num_traversals=num_traversals, select='first'),
-    dict(type='mmdet.Resize', scale_factor=1.0),
+    dict(type='Resize3D', scale_factor=1.0),
     dict(type='AsyncDepthRenderer'),
     dict(type='PackAsyncDepthInputs', keys=['img', 'past_depth', 'past_mask']),
 ]

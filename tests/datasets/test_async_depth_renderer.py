@@ -1,4 +1,5 @@
-"""AsyncDepthRenderer: depth maps stay aligned with the final image under resize and flip."""
+"""AsyncDepthRenderer: depth maps stay aligned with the final image under resize, crop, flip,
+rotation (stock transforms), and under 3D augmentation of the current frame."""
 import os.path as osp
 
 import numpy as np
@@ -24,8 +25,8 @@ def wall(x=10.0, half=1.0, n=81):
 
 def render(**aug):
     results = dict(past_points=[wall(), np.zeros((0, 3), np.float32)],
-                   past_mask=np.array([True, False]), lidar2cam=LIDAR2CAM, ori_cam2img=K,
-                   cam2img=np.zeros((3, 3)), img_shape=(48, 64))  # cam2img: must not be used
+                   past_mask=np.array([True, False]), lidar2cam=LIDAR2CAM, cam2img=K,
+                   img_shape=(48, 64))      # no ori_cam2img: the augmentation keys are read
     results.update(aug)
     return TRANSFORMS.build(dict(type='AsyncDepthRenderer'))(results)
 
@@ -58,9 +59,124 @@ def test_resize_and_flip_follow_the_image():
     assert ((torch.fliplr(half) > 0) == (both > 0)).float().mean() > 0.97
 
 
-def test_unsupported_augmentation_raises():
-    with pytest.raises(NotImplementedError, match='crop'):
-        render(img_crop_offset=np.array([4, 0]))
+K_BIG = np.array([[100.0, 0.0, 64.0], [0.0, 100.0, 48.0], [0.0, 0.0, 1.0]])
+
+
+def painted_sample(**extra):
+    """A 96 x 128 sample whose image is white where the pixel centre lies on a 4 m wall
+    10 m ahead (u, v in [44, 84] x [28, 68]) and whose past traversal is that wall."""
+    img = np.zeros((96, 128, 3), np.uint8)
+    img[28:68, 44:84] = 255
+    results = dict(img=img, img_shape=(96, 128), ori_shape=(96, 128),
+                   past_points=[wall(half=2.0, n=201), np.zeros((0, 3), np.float32)],
+                   past_mask=np.array([True, False]), lidar2cam=LIDAR2CAM, ori_cam2img=K_BIG,
+                   cam2img=K_BIG.copy(), sample_idx=7, img_path='cam.jpg')
+    results.update(extra)
+    return results
+
+
+def run_pipeline(transforms, results):
+    for t in transforms + [dict(type='AsyncDepthRenderer')]:
+        results = TRANSFORMS.build(t)(results)
+    return results
+
+
+def image_depth_iou(results):
+    white, filled = results['img'][..., 0] > 127, results['past_depth'][0].numpy() > 0
+    assert white.shape == filled.shape
+    return (white & filled).sum() / (white | filled).sum()
+
+
+RESIZE = dict(type='Resize3D', scale_factor=1.5, keep_ratio=True)
+CROP = dict(type='RandomCrop3D', crop_size=(96, 72), crop_type='absolute',  # (w, h)
+            rel_offset_h=(0.7, 0.7), rel_offset_w=(0.3, 0.3))
+FLIP = dict(type='RandomFlip3D', flip_ratio_bev_horizontal=1.0, flip_box3d=False)
+
+
+@pytest.mark.parametrize('transforms', [[RESIZE, CROP], [CROP, RESIZE], [RESIZE, CROP, FLIP],
+                                        [FLIP, CROP], [CROP, FLIP, RESIZE]],
+                         ids=['resize-crop', 'crop-resize', 'resize-crop-flip',
+                              'flip-crop', 'crop-flip-resize'])
+@pytest.mark.parametrize('centers_2d', [True, False], ids=['train', 'test'])
+def test_stock_crop_resize_flip_in_any_order_keep_depth_on_the_image(transforms,
+                                                                     centers_2d):
+    extra = dict(centers_2d=np.zeros((0, 2)), depths=np.zeros(0)) if centers_2d else {}
+    if not centers_2d and FLIP in transforms:     # the flip left cam2img as it was
+        with pytest.raises(NotImplementedError, match='order'):
+            run_pipeline(transforms, painted_sample(**extra))
+        return
+    out = run_pipeline(transforms, painted_sample(**extra))
+    assert out['img_crop_offset'] is not None and np.any(out['img_crop_offset'])
+    assert image_depth_iou(out) > 0.9
+
+
+@pytest.mark.parametrize('rot', [0.0, 25.0, -40.0])
+def test_rotation_resize_crop_flip_in_one_recorded_warp(rot):
+    aug = dict(type='RandomImageAug3D', final_hw=(80, 112), resize_lim=(1.2, 1.2),
+               bot_pct_lim=(0.1, 0.1), rot_lim=(rot, rot), rand_flip=True, seed=3)
+    aug, renderer = TRANSFORMS.build(aug), TRANSFORMS.build(dict(type='AsyncDepthRenderer'))
+    outs = [renderer(aug(painted_sample(sample_idx=i))) for i in range(6)]
+    assert {o['img_aug']['flip'] for o in outs} == {True, False}      # both drawn
+    for out in outs:
+        assert out['past_depth'].shape == (2, 80, 112) and image_depth_iou(out) > 0.9
+    if rot:
+        filled = outs[0]['past_depth'][0].numpy() > 0
+        v, u = np.nonzero(filled)      # really rotated: not an axis-aligned rectangle
+        assert filled.sum() < 0.9 * (u.max() - u.min() + 1) * (v.max() - v.min() + 1)
+
+
+def test_mmdet_rotation_that_cam2img_does_not_show_raises():
+    rotate = dict(type='mmdet.Rotate', prob=1.0, level=10, min_mag=25.0, max_mag=25.0,
+                  reversal_prob=0.0)
+    with pytest.raises(NotImplementedError, match='rotation'):
+        run_pipeline([rotate], painted_sample())
+
+
+def test_recorded_matrix_crop_and_unsupported_warps():
+    # img_aug_matrix (BEVFusion's convention, shift in column 3): (-4, -2) pixels
+    shift = np.eye(4)
+    shift[0, 3], shift[1, 3] = -4.0, -2.0
+    assert filled_box(render(img_aug_matrix=shift)['past_depth'][0]) == (18, 38, 12, 32)
+    # RandomCrop3D's edit of cam2img (no homography): the same shift
+    k_crop = K.copy()
+    k_crop[0, 2], k_crop[1, 2] = 28.0, 22.0
+    cropped = render(img_crop_offset=[4, 2], cam2img=k_crop, ori_cam2img=K,
+                     img_shape=(40, 56))
+    assert filled_box(cropped['past_depth'][0]) == (18, 38, 12, 32)
+    # without ori_cam2img the crop offset itself is read
+    keys = render(img_crop_offset=[4, 2], img_shape=(40, 56))
+    assert torch.equal(keys['past_depth'], cropped['past_depth'])
+    with pytest.raises(NotImplementedError, match='AffineResize'):
+        render(trans_mat=np.eye(3), affine_aug=False)
+    with pytest.raises(ValueError, match='flip'):     # the two records disagree
+        render(homography_matrix=np.diag([-1.0, 1.0, 1.0]))
+    with pytest.raises(ValueError, match='mmdet.Resize'):   # a resize cam2img misses
+        run_pipeline([dict(type='mmdet.Resize', scale_factor=0.5)], painted_sample())
+    with pytest.raises(ValueError, match='img_aug_matrix'):
+        render(img_aug_matrix=np.eye(4), cam2img=k_crop, ori_cam2img=K)
+
+
+def test_3d_augmentation_of_the_current_frame_leaves_the_maps(prepared_lyft):
+    raw, out, _ = prepared_lyft
+    load = [dict(type='LoadPointsFromFile', coord_type='LIDAR', load_dim=5, use_dim=3),
+            dict(type='LoadImageFromFileMono3D'),
+            dict(type='LoadPastTraversals', num_traversals=3)]
+    aug = [dict(type='GlobalRotScaleTrans', rot_range=[0.3, 0.3], scale_ratio_range=[1.1, 1.1],
+                translation_std=[1.0, 1.0, 0.2]),
+           dict(type='RandomFlip3D', flip_ratio_bev_horizontal=0.0,
+                flip_ratio_bev_vertical=1.0)]
+
+    def first(extra):
+        ds = DATASETS.build(dict(type='LyftResplitDataset',
+                                 data_root=osp.join(raw, 'v1.01-train'),
+                                 ann_file=osp.join(out, 'lyft_infos_train.pkl'),
+                                 load_type='mv_image_based', filter_empty_gt=False,
+                                 pipeline=load + extra + [dict(type='AsyncDepthRenderer')]))
+        return ds[0]
+    plain, augmented = first([]), first(aug)
+    assert not np.allclose(plain['points'].tensor.numpy(), augmented['points'].tensor.numpy())
+    assert (plain['past_depth'] > 0).sum() > 200
+    assert torch.equal(plain['past_depth'], augmented['past_depth'])
 
 
 def test_through_the_stock_pipeline_flip_keeps_image_and_depth_together(prepared_lyft):

@@ -80,3 +80,29 @@ def test_a_batch_without_any_traversal_trains(prepared_lyft, tmp_path):
     assert torch.isfinite(total)
     total.backward()
     assert model.bbox_head.conv_cls.weight.grad.abs().sum() > 0
+
+
+def test_synthtown_ithaca_config_trains_on_past_depth(prepared_ithaca, tmp_path):
+    raw, out, _ = prepared_ithaca
+    cfg = Config.fromfile(CONFIG.replace('synthtown-lyft', 'synthtown-ithaca365'))
+    assert cfg.train_dataloader.dataset.type == 'Ithaca365Dataset'
+    assert cfg.model.bbox_head.num_classes == 2
+    assert cfg.val_evaluator.visible_camera == 'cam0'
+    cfg.work_dir = str(tmp_path)
+    cfg.train_dataloader.dataset.update(data_root='', data_prefix=dict(pts=raw, img=raw),
+                                        ann_file=osp.join(out, 'ithaca365_infos_train.pkl'))
+    cfg.val_dataloader = cfg.test_dataloader = cfg.val_evaluator = cfg.test_evaluator = None
+    cfg.val_cfg = cfg.test_cfg = None
+    runner = Runner.from_cfg(cfg)
+    model = runner.model
+    batch = next(iter(runner.build_dataloader(cfg.train_dataloader)))
+    data = model.data_preprocessor(batch, True)
+    depth, mask = data['inputs']['past_depth'], data['inputs']['past_mask']
+    assert depth.shape[:2] == (2, 5) and depth.shape[-2:] == data['inputs']['imgs'].shape[-2:]
+    assert mask.any() and (depth[mask] > 0).sum() > 100
+    model.train()
+    losses = model(**data, mode='loss')
+    total = sum(v for k, v in losses.items() if 'loss' in k)
+    assert torch.isfinite(total)
+    total.backward()
+    assert model.depth_featurizer.backbone.conv1.weight.grad.abs().sum() > 0

@@ -92,3 +92,49 @@ def test_cuda_matches_cpu():
     cpu = render_depth(pts, l2i, HW)
     gpu = render_depth(pts.cuda(), l2i.cuda(), HW)
     assert gpu.is_cuda and torch.equal(cpu, gpu.cpu())
+
+
+def _scan_sample(**kw):
+    from asyncdepth_plugin.benchmarks import lyft_sized_sample, ring_cameras
+    return lyft_sized_sample(**kw), ring_cameras((60, 100))
+
+
+def test_chunk_culling_is_exact_on_scan_ordered_and_shuffled_points():
+    from asyncdepth_plugin.benchmarks import numpy_zbuffer
+    from asyncdepth_plugin.ops.render_depth import CHUNK, _visible_chunks
+    pts, l2i = _scan_sample(traversals=2, beams=16, columns=301)
+    pts = pts[:-7]                                       # a tail shorter than a chunk
+    assert len(pts) % CHUNK != 0
+    tp, tl = torch.from_numpy(pts), torch.from_numpy(l2i)
+    n = len(pts) // CHUNK
+    visible = _visible_chunks(tp[:n * CHUNK].view(n, CHUNK, 3), tl[:, :3], (60, 100), 1e-5)
+    assert 0.05 < visible.float().mean() < 0.6          # culling really skips chunks
+    ref = numpy_zbuffer(pts, l2i, (60, 100))
+    assert (ref > 0).sum() > 2000
+    np.testing.assert_array_equal(render_depth(tp, tl, (60, 100)).numpy(), ref)
+    perm = torch.from_numpy(np.random.default_rng(0).permutation(len(pts)))
+    np.testing.assert_array_equal(render_depth(tp[perm], tl, (60, 100)).numpy(), ref)
+
+
+def test_non_finite_points_are_dropped_without_hiding_their_chunk():
+    pts, l2i = _scan_sample(traversals=1, offsets=(0.0, ), beams=16, columns=200)
+    tp, tl = torch.from_numpy(pts), torch.from_numpy(l2i)
+    clean = render_depth(tp, tl, (60, 100))
+    bad = tp.clone()
+    bad[5::97, 0] = float('nan')
+    bad[7::89, 1] = float('inf')
+    bad[9::83, 2] = -float('inf')
+    hit = torch.isfinite(bad).all(1)
+    ours = render_depth(bad, tl, (60, 100))
+    assert torch.equal(ours, render_depth(tp[hit], tl, (60, 100)))
+    assert (ours > 0).sum() > 0.9 * (clean > 0).sum()
+
+
+def test_images_beyond_exact_float_indices():
+    # (H + 2) * (W + 2) >= 2**24: flat indices are computed in integers
+    pts = torch.tensor([[10.0, 0.0, 0.0], [10.0, -2.0, -1.5]])
+    k = torch.tensor([[1000.0, 0.0, 2050.0, 0.0], [0.0, 1000.0, 2050.0, 0.0],
+                      [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    d = render_depth(pts, (k @ LIDAR2CAM)[None], (4100, 4100))
+    assert d[0, 2050, 2050] == 10.0 and d[0, 2200, 2250] == 10.0
+    assert (d > 0).sum() == 2

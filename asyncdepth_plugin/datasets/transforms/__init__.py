@@ -1,6 +1,7 @@
+from .image_aug import RandomImageAug3D
 from .packing import PackAsyncDepthInputs
 from .past_traversals import LoadPastTraversals, PastTraversalNoise
 from .render_depth_maps import AsyncDepthRenderer, image_aug_matrix
 
 __all__ = ['LoadPastTraversals', 'PastTraversalNoise', 'AsyncDepthRenderer', 'image_aug_matrix',
-           'PackAsyncDepthInputs']
+           'PackAsyncDepthInputs', 'RandomImageAug3D']

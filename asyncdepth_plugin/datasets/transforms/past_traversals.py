@@ -28,7 +28,9 @@ class LoadPastTraversals(BaseTransform):
     Required keys: ``past_traversals`` (list of dicts with ``frames``: store tokens),
     ``traversal_store``, ``lidar2global`` (4, 4).
     Added keys: ``past_points`` (list of T float32 arrays (P_t, 3), current LiDAR frame),
-    ``past_mask`` (T,) bool.
+    ``past_mask`` (T,) bool, and ``ori_cam2img`` (a copy of ``cam2img``) when the sample
+    has a ``cam2img`` but no ``ori_cam2img`` yet: put this transform before the image
+    augmentations, which edit ``cam2img`` in place (AsyncDepthRenderer needs the original).
 
     Args:
         num_traversals (int): T, the number of traversals produced. Defaults to 5.
@@ -80,6 +82,8 @@ class LoadPastTraversals(BaseTransform):
                 mask += [False] * missing
         results['past_points'] = points
         results['past_mask'] = np.array(mask, dtype=bool)
+        if results.get('cam2img') is not None and results.get('ori_cam2img') is None:
+            results['ori_cam2img'] = np.array(results['cam2img'], dtype=np.float64)
         return results
 
     def __repr__(self):
