@@ -143,6 +143,8 @@ def _resident_mb():
 
 def _featurizer_variant(config, variant, img_hw, num_traversals, repeats, threads):
     """One variant of :func:`bench_featurizer`, in its own process."""
+    import warnings
+    warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
     from mmdet3d.registry import MODELS
     from mmdet3d.utils import register_all_modules
     from mmengine.config import Config

@@ -7,8 +7,11 @@ Figures are for one CPU thread; docs/benchmarks.md records a run.
 """
 import argparse
 import os.path as osp
+import warnings
 
-from asyncdepth_plugin.benchmarks import bench_featurizer, bench_render
+warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
+
+from asyncdepth_plugin.benchmarks import bench_featurizer, bench_render  # noqa: E402
 
 CONFIGS = osp.join(osp.dirname(osp.abspath(__file__)), '..', 'configs', 'asyncdepth')
 SYNTHTOWN = osp.join(CONFIGS,

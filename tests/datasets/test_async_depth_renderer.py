@@ -150,10 +150,19 @@ def test_recorded_matrix_crop_and_unsupported_warps():
         render(trans_mat=np.eye(3), affine_aug=False)
     with pytest.raises(ValueError, match='flip'):     # the two records disagree
         render(homography_matrix=np.diag([-1.0, 1.0, 1.0]))
-    with pytest.raises(ValueError, match='mmdet.Resize'):   # a resize cam2img misses
-        run_pipeline([dict(type='mmdet.Resize', scale_factor=0.5)], painted_sample())
+    with pytest.raises(ValueError, match='scale_factor'):   # a resize no record explains
+        render(scale_factor=np.array([0.5, 0.5]), ori_cam2img=K, img_shape=(24, 32))
     with pytest.raises(ValueError, match='img_aug_matrix'):
         render(img_aug_matrix=np.eye(4), cam2img=k_crop, ori_cam2img=K)
+
+
+@pytest.mark.parametrize('centers_2d', [True, False], ids=['train', 'test'])
+def test_mmdet_resize_which_leaves_cam2img_follows_the_homography(centers_2d):
+    extra = dict(centers_2d=np.zeros((0, 2)), depths=np.zeros(0)) if centers_2d else {}
+    resize = dict(type='mmdet.Resize', scale_factor=0.75, keep_ratio=True)
+    for transforms in ([resize], [resize, FLIP]):
+        out = run_pipeline(transforms, painted_sample(**extra))
+        assert out['img'].shape[:2] == (72, 96) and image_depth_iou(out) > 0.9
 
 
 def test_3d_augmentation_of_the_current_frame_leaves_the_maps(prepared_lyft):

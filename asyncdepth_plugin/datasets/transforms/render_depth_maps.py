@@ -35,9 +35,11 @@ def image_aug_matrix(results):
     Rotate / Shear, which update neither ``cam2img`` nor the 3D labels) raises
     NotImplementedError, a flip the two records disagree on raises ValueError, and so do
     AffineResize / RandomShiftScale warps (SMOKE-style pipelines), rather than misaligned
-    maps; so does a ``scale_factor`` that ``cam2img`` does not show (mmdet.Resize with a
-    factor other than 1 edits no intrinsics; the check assumes one resize per pipeline).
-    Padding at the bottom and right moves no pixel.
+    maps. A ``scale_factor`` that ``cam2img`` does not show comes from mmdet.Resize, which
+    edits no intrinsics (FCOS3D divides the factor out at prediction) but records the
+    homography: the homography, which then holds the whole map, is used; with a crop as
+    well it raises (this check assumes one resize per pipeline). Padding at the bottom and
+    right moves no pixel.
     """
     if results.get('trans_mat') is not None or 'affine_aug' in results:
         raise NotImplementedError(
@@ -86,10 +88,18 @@ def image_aug_matrix(results):
     if ori is not None and sf is not None and m[0, 1] == 0 and m[1, 0] == 0:
         sf = np.broadcast_to(np.asarray(sf, np.float64).reshape(-1), (2, ))
         if not np.allclose(np.abs(m[[0, 1], [0, 1]]), sf, rtol=1e-4):
-            raise ValueError(
-                f'AsyncDepthRenderer: scale_factor is {sf.tolist()} but cam2img shows a '
-                f'scale of {np.abs(m[[0, 1], [0, 1]]).tolist()}: a resize that does not edit '
-                f'cam2img (mmdet.Resize) ran; use Resize3D ({_where(results)})')
+            # a resize that left cam2img as it was (mmdet.Resize; FCOS3D divides its
+            # scale_factor out at prediction): mmdet's homography then holds the whole map
+            h = results.get('homography_matrix')
+            crop = np.any(np.asarray(results.get('img_crop_offset', 0)) != 0)
+            if h is None or crop or not np.allclose(np.abs(np.diag(h)[:2]), sf, rtol=1e-4):
+                raise ValueError(
+                    f'AsyncDepthRenderer: scale_factor is {sf.tolist()} but cam2img shows a '
+                    f'scale of {np.abs(m[[0, 1], [0, 1]]).tolist()} and no homography_matrix '
+                    f'records it without a crop ({_where(results)})')
+            m = np.eye(4)
+            h = np.asarray(h, np.float64)
+            m[:2, :2], m[:2, 2] = h[:2, :2], h[:2, 2]
     return m
 
 
