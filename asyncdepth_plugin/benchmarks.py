@@ -19,7 +19,7 @@ import torch
 from .ops import render_depth
 
 __all__ = ['lyft_sized_sample', 'ring_cameras', 'numpy_zbuffer', 'bench_render',
-           'bench_featurizer']
+           'bench_render_chunks', 'bench_featurizer']
 
 
 def ring_cameras(hw=(384, 800)):
@@ -108,6 +108,28 @@ def bench_render(repeats=5, threads=1, hw=(384, 800), **sample_kw):
                           speedup=t_ref / t_ours, filled_pixels=int((ref > 0).sum()),
                           identical=bool(np.array_equal(ours, ref)))
     return out
+
+
+def bench_render_chunks(chunk_sizes=(16, 32, 64), repeats=5, threads=1, hw=(384, 800),
+                        **sample_kw):
+    """``render_depth`` on the scan-ordered sample per culling chunk size: time, and how
+    many cameras each point is projected for (chunk size 1: single points, the least any
+    chunking can reach up to the test's margin)."""
+    from .ops.render_depth import _visible_chunks
+    torch.set_num_threads(threads)
+    tl = torch.from_numpy(ring_cameras(hw))
+    tp = torch.from_numpy(lyft_sized_sample(**sample_kw))
+
+    def cameras_per_point(size):
+        n = tp.shape[0] // size
+        vis = _visible_chunks(tp[:n * size].view(n, size, 3), tl[:, :3], hw, 1e-5)
+        return float(vis.sum()) * size / (n * size)
+
+    rows = [dict(chunk_size=1, ms=None, cameras_per_point=cameras_per_point(1))]
+    for size in chunk_sizes:
+        t, _ = _best_of(lambda: render_depth(tp, tl, hw, chunk_size=size), repeats)
+        rows.append(dict(chunk_size=size, ms=1e3 * t, cameras_per_point=cameras_per_point(size)))
+    return rows
 
 
 def bench_featurizer(config, img_hw=(96, 128), num_traversals=5, repeats=5, threads=1):

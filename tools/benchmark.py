@@ -11,7 +11,11 @@ import warnings
 
 warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
 
-from asyncdepth_plugin.benchmarks import bench_featurizer, bench_render  # noqa: E402
+from asyncdepth_plugin.benchmarks import (  # noqa: E402
+    bench_featurizer,
+    bench_render,
+    bench_render_chunks,
+)
 
 CONFIGS = osp.join(osp.dirname(osp.abspath(__file__)), '..', 'configs', 'asyncdepth')
 SYNTHTOWN = osp.join(CONFIGS,
@@ -31,6 +35,11 @@ def print_render(repeats):
               f"ops.render_depth {o['render_depth_ms']:7.1f} ms, speed-up "
               f"{o['speedup']:.2f}x, identical output: {o['identical']} "
               f"({o['filled_pixels']} filled pixels)")
+    print(f'render_depth by culling chunk size, scan order, best of {repeats}:')
+    for row in bench_render_chunks(repeats=repeats):
+        ms = 'not timed' if row['ms'] is None else f"{row['ms']:7.1f} ms"
+        print(f"  chunk {row['chunk_size']:3d}: {ms}, each point projected for "
+              f"{row['cameras_per_point']:.2f} of 6 cameras")
 
 
 def print_featurizer(name, config, hw, repeats):

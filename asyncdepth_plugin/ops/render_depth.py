@@ -13,13 +13,14 @@ depend on the order of the points (max is order-free), the inputs are never modi
 no device is named: the output lives where ``points`` lives.
 
 Speed (docs/benchmarks.md): point clouds come in scan order, so runs of consecutive points
-are spatially compact. The points are cut into chunks of ``CHUNK`` consecutive points; a
-chunk whose bounding box lies wholly outside a camera's frustum (one of the five planes
-``z = min_depth``, ``u = 0``, ``v = 0``, ``u = W``, ``v = H``) is skipped for that camera,
-and only the other chunks are projected. The test is conservative (with a relative
-margin), so the output is exactly that of projecting every point; only the time depends
-on the order. Points that project outside the image land in a one-pixel border of the
-buffer, which is cut off at the end, so no per-point mask is compacted.
+are spatially compact. The points are cut into chunks of ``chunk_size`` (default
+``CHUNK``) consecutive points; a chunk whose bounding box lies wholly outside a camera's
+frustum (one of the five planes ``z = min_depth``, ``u = 0``, ``v = 0``, ``u = W``,
+``v = H``) is skipped for that camera, and only the other chunks are projected. The test
+is conservative (with a relative margin), so the output is exactly that of projecting
+every point; only the time depends on the order. Points that project outside the image
+land in a one-pixel border of the buffer, which is cut off at the end, so no per-point
+mask is compacted.
 """
 import torch
 
@@ -31,7 +32,7 @@ _CULL_MARGIN = 1e-3          # relative slack of the chunk-frustum test
 _EXACT_FLOAT_INDEX = 2**24   # flat indices below this are exact in float32
 
 
-def render_depth(points, lidar2img, img_hw, min_depth=1e-5):
+def render_depth(points, lidar2img, img_hw, min_depth=1e-5, chunk_size=CHUNK):
     """Max-depth maps of ``points`` in every camera.
 
     Args:
@@ -40,6 +41,8 @@ def render_depth(points, lidar2img, img_hw, min_depth=1e-5):
             included.
         img_hw (tuple[int, int]): (H, W) of the final network input.
         min_depth (float): Points with camera z <= this are dropped.
+        chunk_size (int): Consecutive points culled together (a power of two); changes
+            the speed only, never the output.
 
     Returns:
         Tensor: (N, H, W) depth in metres, ``EMPTY_DEPTH`` (-1) where no point projects,
@@ -52,6 +55,8 @@ def render_depth(points, lidar2img, img_hw, min_depth=1e-5):
     h, w = int(img_hw[0]), int(img_hw[1])
     if h <= 0 or w <= 0:
         raise ValueError(f'img_hw must be positive, got {img_hw}')
+    if chunk_size < 1 or chunk_size & (chunk_size - 1):
+        raise ValueError(f'chunk_size must be a power of two, got {chunk_size}')
     dtype = points.dtype if points.is_floating_point() else torch.float32
     n = lidar2img.shape[0]
     # a one-pixel border around the image absorbs the points that miss it
@@ -59,9 +64,9 @@ def render_depth(points, lidar2img, img_hw, min_depth=1e-5):
     if points.shape[0] > 0 and n > 0:
         xyz = points[:, :3].to(dtype).contiguous()
         proj = lidar2img.to(device=points.device, dtype=dtype)[:, :3, :]     # (N, 3, 4)
-        num_chunks = xyz.shape[0] // CHUNK
-        chunks = xyz[:num_chunks * CHUNK].view(num_chunks, CHUNK, 3)
-        tail = xyz[num_chunks * CHUNK:]
+        num_chunks = xyz.shape[0] // chunk_size
+        chunks = xyz[:num_chunks * chunk_size].view(num_chunks, chunk_size, 3)
+        tail = xyz[num_chunks * chunk_size:]
         visible = _visible_chunks(chunks, proj, (h, w), min_depth)         # (C, N)
         for c in range(n):
             ids = visible[:, c].nonzero().squeeze(1)

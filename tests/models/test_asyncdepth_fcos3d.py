@@ -13,6 +13,17 @@ CONFIG = osp.join(REPO, 'configs', 'asyncdepth',
                   'fcos3d-asyncdepth_r18_fpn_head-gn_1xb2-40it_synthtown-lyft-mono3d.py')
 
 
+def first_training_batch(cfg, work_dir, prefix, ann_file):
+    """The config's model (train-only Runner) and its first training batch on ``ann_file``."""
+    cfg.work_dir = str(work_dir)
+    cfg.train_dataloader.dataset.update(data_root='', data_prefix=dict(pts=prefix, img=prefix),
+                                        ann_file=ann_file)
+    cfg.val_dataloader = cfg.test_dataloader = cfg.val_evaluator = cfg.test_evaluator = None
+    cfg.val_cfg = cfg.test_cfg = None
+    runner = Runner.from_cfg(cfg)
+    return runner.model, next(iter(runner.build_dataloader(cfg.train_dataloader)))
+
+
 def test_trains_evaluates_and_predicts(prepared_lyft, tmp_path):
     raw, out, _ = prepared_lyft
     cfg = Config.fromfile(CONFIG)
@@ -61,16 +72,9 @@ def test_trains_evaluates_and_predicts(prepared_lyft, tmp_path):
 
 def test_a_batch_without_any_traversal_trains(prepared_lyft, tmp_path):
     raw, out, _ = prepared_lyft
-    cfg = Config.fromfile(CONFIG)
-    cfg.work_dir = str(tmp_path)
-    prefix = osp.join(raw, 'v1.01-train')
-    cfg.train_dataloader.dataset.update(data_root='', data_prefix=dict(pts=prefix, img=prefix),
-                                        ann_file=osp.join(out, 'lyft_infos_train.pkl'))
-    cfg.val_dataloader = cfg.test_dataloader = cfg.val_evaluator = cfg.test_evaluator = None
-    cfg.val_cfg = cfg.test_cfg = None
-    runner = Runner.from_cfg(cfg)
-    model = runner.model
-    batch = next(iter(runner.build_dataloader(cfg.train_dataloader)))
+    model, batch = first_training_batch(Config.fromfile(CONFIG), tmp_path,
+                                        osp.join(raw, 'v1.01-train'),
+                                        osp.join(out, 'lyft_infos_train.pkl'))
     inputs = batch['inputs']
     inputs['past_depth'] = [torch.full_like(d, -1.0) for d in inputs['past_depth']]
     inputs['past_mask'] = [torch.zeros_like(m) for m in inputs['past_mask']]
@@ -88,14 +92,8 @@ def test_synthtown_ithaca_config_trains_on_past_depth(prepared_ithaca, tmp_path)
     assert cfg.train_dataloader.dataset.type == 'Ithaca365Dataset'
     assert cfg.model.bbox_head.num_classes == 2
     assert cfg.val_evaluator.visible_camera == 'cam0'
-    cfg.work_dir = str(tmp_path)
-    cfg.train_dataloader.dataset.update(data_root='', data_prefix=dict(pts=raw, img=raw),
-                                        ann_file=osp.join(out, 'ithaca365_infos_train.pkl'))
-    cfg.val_dataloader = cfg.test_dataloader = cfg.val_evaluator = cfg.test_evaluator = None
-    cfg.val_cfg = cfg.test_cfg = None
-    runner = Runner.from_cfg(cfg)
-    model = runner.model
-    batch = next(iter(runner.build_dataloader(cfg.train_dataloader)))
+    model, batch = first_training_batch(cfg, tmp_path, raw,
+                                        osp.join(out, 'ithaca365_infos_train.pkl'))
     data = model.data_preprocessor(batch, True)
     depth, mask = data['inputs']['past_depth'], data['inputs']['past_mask']
     assert depth.shape[:2] == (2, 5) and depth.shape[-2:] == data['inputs']['imgs'].shape[-2:]

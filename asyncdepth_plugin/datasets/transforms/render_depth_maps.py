@@ -55,9 +55,7 @@ def image_aug_matrix(results):
         if ori is not None and not np.allclose(_as4(results['cam2img']), _as4(ori)):
             raise ValueError('AsyncDepthRenderer: img_aug_matrix and an edited cam2img '
                              f'(two records of the augmentation; {_where(results)})')
-        m = np.eye(4)                   # [u, v, d, 1] -> [u z, v z, z, 1]: shift in column 2
-        m[:2, :2], m[:2, 2] = b[:2, :2], b[:2, 3]
-        return m
+        return _pixel_map(b[:2, :2], b[:2, 3])
     flipped = bool(results.get('flip'))
     if flipped and results.get('flip_direction', 'horizontal') != 'horizontal':
         raise NotImplementedError(f"AsyncDepthRenderer: a {results['flip_direction']!r} "
@@ -74,40 +72,33 @@ def image_aug_matrix(results):
                     f'order is not recorded ({_where(results)})')
             m = _hflip(results['img_shape'][1]) @ m
     else:
-        m = np.eye(4)
-        sf = results.get('scale_factor')
-        if sf is not None:
-            m[0, 0], m[1, 1] = np.broadcast_to(np.asarray(sf, np.float64).reshape(-1), (2, ))
+        sf = _scale_factor(results)
         offset = results.get('img_crop_offset')
-        if offset is not None:
-            m[0, 2], m[1, 2] = -float(offset[0]), -float(offset[1])
+        m = _pixel_map(np.diag(np.ones(2) if sf is None else sf),
+                       np.zeros(2) if offset is None else -np.asarray(offset, np.float64))
         if flipped:
             m = _hflip(results['img_shape'][1]) @ m
-    _check_homography(m, results)
-    sf = results.get('scale_factor')
+    h = results.get('homography_matrix')
+    h = None if h is None else np.asarray(h, np.float64)
+    _check_homography(h, m, results)
+    sf = _scale_factor(results)
     if ori is not None and sf is not None and m[0, 1] == 0 and m[1, 0] == 0:
-        sf = np.broadcast_to(np.asarray(sf, np.float64).reshape(-1), (2, ))
         if not np.allclose(np.abs(m[[0, 1], [0, 1]]), sf, rtol=1e-4):
             # a resize that left cam2img as it was (mmdet.Resize; FCOS3D divides its
             # scale_factor out at prediction): mmdet's homography then holds the whole map
-            h = results.get('homography_matrix')
             crop = np.any(np.asarray(results.get('img_crop_offset', 0)) != 0)
             if h is None or crop or not np.allclose(np.abs(np.diag(h)[:2]), sf, rtol=1e-4):
                 raise ValueError(
                     f'AsyncDepthRenderer: scale_factor is {sf.tolist()} but cam2img shows a '
                     f'scale of {np.abs(m[[0, 1], [0, 1]]).tolist()} and no homography_matrix '
                     f'records it without a crop ({_where(results)})')
-            m = np.eye(4)
-            h = np.asarray(h, np.float64)
-            m[:2, :2], m[:2, 2] = h[:2, :2], h[:2, 2]
+            m = _pixel_map(h[:2, :2], h[:2, 2])
     return m
 
 
-def _check_homography(m, results):
-    h = results.get('homography_matrix')
+def _check_homography(h, m, results):
     if h is None:
         return
-    h = np.asarray(h, np.float64)
     if h.shape != (3, 3) or h[0, 1] != 0 or h[1, 0] != 0 or not np.allclose(h[2], [0, 0, 1]):
         raise NotImplementedError(
             'AsyncDepthRenderer: homography_matrix records a rotation, shear or '
@@ -124,8 +115,24 @@ def _where(results):
     return f"sample {results.get('sample_idx')}, image {results.get('img_path')}"
 
 
+def _pixel_map(linear, shift):
+    """(4, 4) on ``[u z, v z, z, 1]`` of the pixel map ``p -> linear @ p + shift``."""
+    m = np.eye(4)
+    m[:2, :2], m[:2, 2] = linear, shift
+    return m
+
+
 def _hflip(width):
-    return np.array([[-1.0, 0, width, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+    return _pixel_map(np.diag([-1.0, 1.0]), [width, 0.0])
+
+
+def _scale_factor(results):
+    """The recorded ``scale_factor`` as (2,) (w, h) factors, or None."""
+    sf = results.get('scale_factor')
+    if sf is None:
+        return None
+    sf = np.asarray(sf, np.float64).reshape(-1)
+    return np.repeat(sf, 2) if sf.size == 1 else sf[:2]
 
 
 def _as4(k):
