@@ -86,8 +86,11 @@ class PastTraversalDataset(Det3DDataset):
         return info
 
     def parse_ann_info(self, info):
-        """Annotations; camera-frame boxes in ``mv_image_based`` mode."""
+        """Annotations; camera-frame boxes in ``mv_image_based`` mode. Instances of classes
+        outside ``metainfo.classes`` (label -1) are dropped, as mmdet3d's own datasets do."""
         ann = super().parse_ann_info(info)
+        if ann is not None:
+            ann = self._remove_dontcare(ann)
         if self.load_type == 'frame_based':
             if ann is None:
                 ann = dict(gt_bboxes_3d=np.zeros((0, 7), np.float32),

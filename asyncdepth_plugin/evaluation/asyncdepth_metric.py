@@ -36,7 +36,9 @@ class AsyncDepthDetMetric(BaseMetric):
     """Centre-distance AP by range, ATE/ASE/AOE and DS, as in the AsyncDepth paper.
 
     Args:
-        ann_file (str): Info file (mmdet3d v2 format) of the evaluated split.
+        ann_file (str, optional): Info file (mmdet3d v2 format) of the evaluated split.
+            Leave it unset in configs run by ``AsyncDepthRunner``: it is then the test
+            dataset's own (``data_root`` + ``ann_file``; see ``apis/knobs.py``).
         dist_ths (Sequence[float]): Matching thresholds. Defaults to (0.5, 1, 2, 4).
         dist_th_tp (float): Threshold of the TP errors. Defaults to 2.0.
         ranges (Sequence[tuple]): (name, lo, hi) buckets. Defaults to 0-30, 30-50, 0-50.
@@ -57,7 +59,7 @@ class AsyncDepthDetMetric(BaseMetric):
     """
     default_prefix = 'AsyncDepth'
 
-    def __init__(self, ann_file, dist_ths=(0.5, 1.0, 2.0, 4.0), dist_th_tp=2.0,
+    def __init__(self, ann_file=None, dist_ths=(0.5, 1.0, 2.0, 4.0), dist_th_tp=2.0,
                  ranges=DEFAULT_RANGES, main_range='0-50', empty_class='zero',
                  camera_merge=dict(nms_thr=0.05, score_thr=0.01, max_num=500),
                  visible_camera=None, only_accurate_localization=False, output_dir=None,
@@ -123,8 +125,10 @@ class AsyncDepthDetMetric(BaseMetric):
                                            (cam['height'], cam['width']))
         return visible
 
-    def _gt_frame(self, info, lidar2ego, keep):
-        inst = [i for i in info.get('instances', []) if i['bbox_label_3d'] >= 0]
+    def _gt_frame(self, info, lidar2ego, keep, label_map):
+        inst = [dict(i, bbox_label_3d=label_map.get(i['bbox_label_3d'], -1))
+                for i in info.get('instances', [])]
+        inst = [i for i in inst if i['bbox_label_3d'] >= 0]
         boxes = np.array([i['bbox_3d'] for i in inst], dtype=np.float64).reshape(-1, 7)
         boxes = transform_lidar_boxes(boxes, lidar2ego)
         ego = LiDARInstance3DBoxes(torch.as_tensor(boxes, dtype=torch.float32))
@@ -165,10 +169,15 @@ class AsyncDepthDetMetric(BaseMetric):
         Returns:
             tuple[list[FrameBoxes], list[FrameBoxes]]: (ground truth, predictions).
         """
+        if self.ann_file is None:
+            raise ValueError('AsyncDepthDetMetric: no ann_file. Set it, or build the runner '
+                             "with runner_type='AsyncDepthRunner' (it follows the dataset's)")
         if not osp.isfile(self.ann_file):
             raise FileNotFoundError(f'info file {self.ann_file!r} not found')
-        infos = {info['sample_idx']: info for info in load(self.ann_file)['data_list']}
+        data = load(self.ann_file)
+        infos = {info['sample_idx']: info for info in data['data_list']}
         classes = self.dataset_meta['classes']
+        label_map = _label_map(data.get('metainfo', {}).get('classes'), classes)
         by_frame = defaultdict(list)
         for r in results:
             if r['sample_idx'] not in infos:
@@ -183,7 +192,7 @@ class AsyncDepthDetMetric(BaseMetric):
                 continue
             lidar2ego = np.asarray(info['lidar_points']['lidar2ego'], dtype=np.float64)
             keep = self._frame_filters(info, lidar2ego)
-            gts.append(self._gt_frame(info, lidar2ego, keep))
+            gts.append(self._gt_frame(info, lidar2ego, keep, label_map))
             preds.append(self._pred_frame(str(idx), parts, lidar2ego, len(classes), keep))
         if len(by_frame) < len(infos):
             print_log(f'AsyncDepthDetMetric: {len(by_frame)} of {len(infos)} frames of '
@@ -224,3 +233,12 @@ class AsyncDepthDetMetric(BaseMetric):
         log_file = getattr(logger, 'log_file', None)
         base = osp.dirname(log_file) if log_file else '.'
         return osp.join(base, 'asyncdepth_eval')
+
+
+def _label_map(info_classes, classes):
+    """Info-file label -> evaluated class index (-1: not evaluated). The info file's labels
+    index its own ``metainfo.classes``; a config may evaluate a subset or another order."""
+    classes = list(classes)
+    if not info_classes:
+        return {i: i for i in range(len(classes))}
+    return {i: (classes.index(c) if c in classes else -1) for i, c in enumerate(info_classes)}

@@ -4,13 +4,47 @@ Shape legend: B batch, T traversals, H x W input, C channels, h_l x w_l level l.
 
 Input depth maps are raw metres with -1 where empty (``ops.render_depth``); a validity
 mask (B, T) marks real traversals (LoadPastTraversals pads with masked empty ones).
+
+Depth encoding (what the CNN sees, :func:`encode_depth`): the authors feed raw metres
+('raw'). That works with a pretrained, norm-frozen ResNet whose first BN rescales it; from
+random init a unit-range input trains far better, so the CPU-sized configs use 'scaled'
+(metres / ``depth_scale``) or 'inverse' (``depth_scale`` / metres). Empty pixels stay -1
+in every encoding, below every valid value (valid ones are > 0), so they stay
+distinguishable.
 """
+from typing import Optional, Sequence, Tuple
+
 import torch
 import torch.nn.functional as F
 from mmdet3d.registry import MODELS
 from mmengine.model import BaseModule
 
-__all__ = ['DepthFeaturizer', 'DownsampleAverage', 'pool_traversals']
+__all__ = ['DepthFeaturizer', 'DownsampleAverage', 'pool_traversals', 'encode_depth']
+
+DEPTH_ENCODINGS = ('raw', 'scaled', 'inverse')
+
+
+def encode_depth(depth: torch.Tensor, encoding: str = 'raw',
+                 depth_scale: float = 1.0) -> torch.Tensor:
+    """The featurizer's input from depth maps in metres.
+
+    Args:
+        depth (Tensor): (..., H, W) metres, <= 0 (-1) where empty.
+        encoding (str): 'raw' (metres, the authors'), 'scaled' (``depth / depth_scale``) or
+            'inverse' (``depth_scale / depth``).
+        depth_scale (float): The constant of 'scaled' / 'inverse'.
+
+    Returns:
+        Tensor: same shape; -1 where empty, > 0 elsewhere. Never edits ``depth``.
+    """
+    if encoding not in DEPTH_ENCODINGS:
+        raise ValueError(f'depth encoding must be one of {DEPTH_ENCODINGS}, got {encoding!r}')
+    if encoding == 'raw':
+        return depth
+    valid = depth > 0
+    safe = torch.where(valid, depth, torch.ones_like(depth))
+    value = safe / depth_scale if encoding == 'scaled' else depth_scale / safe
+    return torch.where(valid, value, torch.full_like(depth, -1.0))
 
 
 def pool_traversals(feats, mask, mode='mean'):
@@ -48,7 +82,14 @@ class DepthFeaturizer(BaseModule):
         neck (dict, optional): An mmdet neck (default FPN [64, 128, 256, 512] -> 128, start
             level 1, 5 outputs: strides 8..128, as the authors). None: backbone levels.
         pool (str): 'mean' or 'max' across traversals.
+        depth_encoding (str): 'raw' (the authors'), 'scaled' or 'inverse'; see
+            :func:`encode_depth`. Defaults to 'raw'.
+        depth_scale (float): Its constant, in metres. Defaults to 1.
         init_cfg (dict, optional): mmengine init config.
+
+    Attributes:
+        out_channels (int | None): Channels of every output level (the neck's); None
+            without a neck (the backbone levels differ).
     """
 
     def __init__(self,
@@ -58,15 +99,21 @@ class DepthFeaturizer(BaseModule):
                  neck=dict(type='mmdet.FPN', in_channels=[64, 128, 256, 512],
                            out_channels=128, start_level=1, add_extra_convs='on_output',
                            num_outs=5, relu_before_extra_convs=True),
-                 pool='mean', init_cfg=None):
+                 pool: str = 'mean', depth_encoding: str = 'raw', depth_scale: float = 1.0,
+                 init_cfg: Optional[dict] = None):
         super().__init__(init_cfg=init_cfg)
         if pool not in ('mean', 'max'):
             raise ValueError(f"pool must be 'mean' or 'max', got {pool!r}")
+        if depth_encoding not in DEPTH_ENCODINGS:
+            raise ValueError(f'depth_encoding must be one of {DEPTH_ENCODINGS}, got '
+                             f'{depth_encoding!r}')
         self.backbone = MODELS.build(backbone)
         self.neck = MODELS.build(neck) if neck is not None else None
         self.pool = pool
+        self.depth_encoding, self.depth_scale = depth_encoding, float(depth_scale)
+        self.out_channels = int(neck['out_channels']) if neck is not None else None
 
-    def forward(self, depth, mask):
+    def forward(self, depth: torch.Tensor, mask: torch.Tensor) -> Tuple[torch.Tensor, ...]:
         """Pooled depth features.
 
         Args:
@@ -80,7 +127,7 @@ class DepthFeaturizer(BaseModule):
             raise ValueError(f'depth must be (B, T, H, W) and mask (B, T); got '
                              f'{tuple(depth.shape)} and {tuple(mask.shape)}')
         b, t, h, w = depth.shape
-        x = depth.reshape(b * t, 1, h, w)
+        x = encode_depth(depth, self.depth_encoding, self.depth_scale).reshape(b * t, 1, h, w)
         feats = self.backbone(x)
         if self.neck is not None:
             feats = self.neck(feats)
@@ -95,17 +142,27 @@ class DownsampleAverage(BaseModule):
 
     Args:
         strides (Sequence[int]): Level strides (FCOS3D: 8, 16, 32, 64, 128).
+        depth_encoding (str): As DepthFeaturizer; applied before resizing. Defaults to
+            'raw' (the authors').
+        depth_scale (float): Its constant. Defaults to 1.
     """
+    out_channels = 1
 
-    def __init__(self, strides=(8, 16, 32, 64, 128), init_cfg=None):
+    def __init__(self, strides: Sequence[int] = (8, 16, 32, 64, 128),
+                 depth_encoding: str = 'raw', depth_scale: float = 1.0,
+                 init_cfg: Optional[dict] = None):
         super().__init__(init_cfg=init_cfg)
+        if depth_encoding not in DEPTH_ENCODINGS:
+            raise ValueError(f'depth_encoding must be one of {DEPTH_ENCODINGS}, got '
+                             f'{depth_encoding!r}')
         self.strides = tuple(strides)
+        self.depth_encoding, self.depth_scale = depth_encoding, float(depth_scale)
 
     def forward(self, depth, mask, sizes=None):
         """Args: depth (B, T, H, W), mask (B, T), sizes: optional per-level (h_l, w_l)
         (default ceil(H / stride)). Returns: tuple of (B, 1, h_l, w_l)."""
         b, t, h, w = depth.shape
-        x = depth.reshape(b * t, 1, h, w)
+        x = encode_depth(depth, self.depth_encoding, self.depth_scale).reshape(b * t, 1, h, w)
         sizes = sizes or [(-(-h // s), -(-w // s)) for s in self.strides]
         out = []
         for size in sizes:

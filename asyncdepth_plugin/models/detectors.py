@@ -8,6 +8,7 @@ composes the mixin with any registered detector by config.
 """
 from mmdet3d.models.detectors import FCOSMono3D
 from mmdet3d.registry import MODELS
+from mmengine.logging import print_log
 
 __all__ = ['AsyncDepthMixin', 'AsyncDepthFCOSMono3D', 'asyncdepth_detector']
 
@@ -16,16 +17,23 @@ class AsyncDepthMixin:
     """Mixin for detectors whose ``extract_feat(batch_inputs_dict)`` returns per-level
     image features.
 
+    The head's width follows the depth branch: when ``bbox_head.in_channels`` is the
+    image neck's ``out_channels`` (the unchanged detector's value), it is set to the fused
+    width (``fusion.fused_channels(neck, featurizer)``: 256 + 128 = 384 for the learned
+    featurizer, 256 + 1 for Down.+Avg.); any other value must equal the fused width.
+
     Args:
         depth_featurizer (dict): A DepthFeaturizer (or DownsampleAverage) config.
         fusion (dict): A FusionConcat config.
         **kwargs: The detector's own arguments.
     """
 
-    def __init__(self, depth_featurizer, fusion, **kwargs):
+    def __init__(self, depth_featurizer: dict, fusion: dict, **kwargs):
+        featurizer, fuser = MODELS.build(depth_featurizer), MODELS.build(fusion)
+        kwargs = _widen_head(kwargs, featurizer, fuser)
         super().__init__(**kwargs)
-        self.depth_featurizer = MODELS.build(depth_featurizer)
-        self.fusion = MODELS.build(fusion)
+        self.depth_featurizer = featurizer
+        self.fusion = fuser
 
     def extract_feat(self, batch_inputs_dict):
         img_feats = super().extract_feat(batch_inputs_dict)
@@ -36,6 +44,26 @@ class AsyncDepthMixin:
         depth_feats = self.depth_featurizer(batch_inputs_dict['past_depth'],
                                             batch_inputs_dict['past_mask'])
         return self.fusion(tuple(img_feats), depth_feats)
+
+
+def _widen_head(kwargs, featurizer, fusion):
+    """``kwargs`` with ``bbox_head.in_channels`` set to the fused width (see the mixin)."""
+    head, neck = kwargs.get('bbox_head'), kwargs.get('neck')
+    depth_c = getattr(featurizer, 'out_channels', None)
+    if not (isinstance(head, dict) and 'in_channels' in head and isinstance(neck, dict)
+            and isinstance(neck.get('out_channels'), int) and depth_c):
+        return kwargs
+    img_c = neck['out_channels']
+    fused = fusion.fused_channels(img_c, depth_c)
+    if head['in_channels'] == fused:
+        return kwargs
+    if head['in_channels'] != img_c:
+        raise ValueError(f'bbox_head.in_channels is {head["in_channels"]}, but the fused '
+                         f'features have {fused} channels (image neck {img_c} + depth '
+                         f'branch {depth_c}); leave it at {img_c} to have it set')
+    print_log(f'AsyncDepth: bbox_head.in_channels {img_c} -> {fused} (image {img_c} + '
+              f'depth {depth_c})', logger='current')
+    return dict(kwargs, bbox_head=dict(head, in_channels=fused))
 
 
 @MODELS.register_module()

@@ -36,6 +36,12 @@ class FusionConcat(BaseModule):
                 nn.Conv2d(img_channels + depth_channels, out_channels, 1)
                 for _ in range(num_levels))
 
+    def fused_channels(self, img_channels: int, depth_channels: int) -> int:
+        """Channels of each fused level, for image / depth levels of these widths."""
+        if self.out_channels is not None:
+            return int(self.out_channels)
+        return int(img_channels) + int(depth_channels)
+
     def forward(self, img_feats, depth_feats):
         """Args: img_feats, depth_feats: tuples of (B, C, h_l, w_l). Returns: the fused
         tuple, (B, C_i + C_d or out_channels, h_l, w_l) per level."""

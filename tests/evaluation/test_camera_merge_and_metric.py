@@ -201,3 +201,27 @@ def test_metric_names_missing_inputs(tmp_path):
             labels_3d=torch.zeros(0, dtype=torch.long)))])
     with pytest.raises(FileNotFoundError, match='no.pkl'):
         metric.compute_metrics([])
+
+
+def test_metric_maps_info_labels_to_the_evaluated_classes(tmp_path):
+    """Info-file labels index the info's own classes; a config that evaluates a subset in
+    another order (here only 'pedestrian') must not score cars as pedestrians."""
+    front = cam2ego_of(0.0, t=(1.5, 0.0, 1.6))
+    ann = str(tmp_path / 'infos.pkl')
+    frames, _, _ = _write_infos(ann, front)
+    metric = METRICS.build(dict(type='AsyncDepthDetMetric', ann_file=ann, plot_curves=False,
+                                output_dir=str(tmp_path / 'eval')))
+    metric.dataset_meta = dict(classes=('pedestrian', ))
+    samples = []
+    for f in frames:
+        peds = [i['bbox_3d'] for i in f['instances'] if i['bbox_label_3d'] == 1]
+        samples.append(dict(sample_idx=f['sample_idx'], pred_instances_3d=dict(
+            bboxes_3d=LiDARInstance3DBoxes(torch.tensor(peds, dtype=torch.float32)),
+            scores_3d=torch.full((len(peds), ), 0.9), labels_3d=torch.zeros(len(peds),
+                                                                           dtype=torch.long))))
+    metric.process({}, samples)
+    out = metric.evaluate(size=len(samples))
+    res = json.load(open(tmp_path / 'eval' / 'metrics.json'))
+    n_peds = sum(i['bbox_label_3d'] == 1 for f in frames for i in f['instances'])
+    assert res['num_gt']['0-50'] == {'pedestrian': n_peds}
+    assert out['AsyncDepth/mAP'] == pytest.approx(1.0)

@@ -3,7 +3,7 @@ import pytest
 import torch
 from mmdet3d.registry import MODELS
 
-from asyncdepth_plugin.models import pool_traversals
+from asyncdepth_plugin.models import encode_depth, pool_traversals, traversal_statistics
 
 
 def test_masked_mean_ignores_missing_traversals_and_max_too():
@@ -67,3 +67,69 @@ def test_fusion_concat_and_projection():
     assert [tuple(p.shape) for p in proj] == [(2, 256, 8, 12), (2, 256, 4, 6)]
     with pytest.raises(ValueError, match='level 1'):
         MODELS.build(dict(type='FusionConcat'))(img, (dep[0], dep[1][:, :, :3]))
+
+
+def test_depth_encodings_keep_empty_pixels_apart():
+    depth = torch.tensor([[-1.0, 1.0, 10.0, 90.0]])
+    assert torch.equal(encode_depth(depth, 'raw'), depth)
+    scaled = encode_depth(depth, 'scaled', 50.0)
+    torch.testing.assert_close(scaled, torch.tensor([[-1.0, 0.02, 0.2, 1.8]]))
+    inverse = encode_depth(depth, 'inverse', 1.0)
+    torch.testing.assert_close(inverse, torch.tensor([[-1.0, 1.0, 0.1, 1 / 90]]))
+    assert (scaled[:, 1:] > 0).all() and (inverse[:, 1:] > 0).all()
+    assert depth[0, 0] == -1.0                                       # input untouched
+    with pytest.raises(ValueError, match='encoding'):
+        encode_depth(depth, 'log')
+    # the featurizer sees the encoding: metres / 50 and raw metres give other features
+    torch.manual_seed(0)
+    raw = MODELS.build(dict(type='DepthFeaturizer')).eval()
+    torch.manual_seed(0)
+    enc = MODELS.build(dict(type='DepthFeaturizer', depth_encoding='scaled',
+                            depth_scale=50.0)).eval()
+    d = torch.full((1, 1, 64, 64), 25.0)
+    m = torch.ones(1, 1, dtype=torch.bool)
+    with torch.no_grad():
+        assert not torch.allclose(raw(d, m)[0], enc(d, m)[0])
+        torch.testing.assert_close(enc(d, m)[0], raw(d / 50.0, m)[0])
+
+
+def test_traversal_statistics_values_and_order_invariance():
+    depth = torch.full((1, 3, 2, 2), -1.0)
+    depth[0, 0, 0, 0], depth[0, 1, 0, 0] = 10.0, 30.0          # two traversals see pixel (0, 0)
+    depth[0, 2, 0, 0] = 99.0                                  # a masked one: ignored
+    depth[0, 1, 1, 1] = 20.0
+    mask = torch.tensor([[True, True, False]])
+    s = traversal_statistics(depth, mask, 'scaled', 10.0)
+    torch.testing.assert_close(s[0, :, 0, 0], torch.tensor([1.0, 2.0, 1.0, 3.0]))
+    torch.testing.assert_close(s[0, :, 1, 1], torch.tensor([0.5, 2.0, 2.0, 2.0]))
+    torch.testing.assert_close(s[0, :, 0, 1], torch.tensor([0.0, -1.0, -1.0, -1.0]))
+    perm = torch.tensor([2, 0, 1])
+    torch.testing.assert_close(traversal_statistics(depth[:, perm], mask[:, perm]),
+                               traversal_statistics(depth, mask))
+
+
+def test_compact_featurizer_levels_and_invariance():
+    model = MODELS.build(dict(type='CompactDepthFeaturizer')).eval()
+    depth = torch.full((2, 4, 64, 96), -1.0)
+    depth[:, :, 40:, :] = torch.linspace(2, 30, 24)[:, None]
+    depth[:, 1, 30:40, :] = 45.0
+    mask = torch.tensor([[True, True, True, False], [True, True, False, False]])
+    with torch.no_grad():
+        out = model(depth, mask)
+        shuffled = model(depth[:, [3, 1, 0, 2]], mask[:, [3, 1, 0, 2]])
+        poisoned = depth.clone()
+        poisoned[0, 3] = 7.0                                   # masked traversal content
+        same = model(poisoned, mask)
+    assert [tuple(o.shape) for o in out] == [(2, 128, 8, 12), (2, 128, 4, 6), (2, 128, 2, 3),
+                                             (2, 128, 1, 2), (2, 128, 1, 1)]
+    for a, b, c in zip(out, shuffled, same):
+        torch.testing.assert_close(a, b)
+        torch.testing.assert_close(a, c)
+    assert model.out_channels == 128
+    # input_stride 2 with an FPN from level 0 keeps the image strides
+    strided = MODELS.build(dict(type='CompactDepthFeaturizer', input_stride=2, neck=dict(
+        type='mmdet.FPN', in_channels=[32, 64, 128, 256], out_channels=64, start_level=0,
+        add_extra_convs='on_output', num_outs=5, relu_before_extra_convs=True))).eval()
+    with torch.no_grad():
+        assert [tuple(o.shape[-2:]) for o in strided(depth, mask)] == [
+            (8, 12), (4, 6), (2, 3), (1, 2), (1, 1)]

@@ -2,6 +2,8 @@
 
 Shape legend: T traversals (``num_traversals``), P_t points of traversal t.
 """
+from typing import Optional
+
 import numpy as np
 from mmcv.transforms import BaseTransform
 from mmdet3d.registry import TRANSFORMS
@@ -24,6 +26,8 @@ class LoadPastTraversals(BaseTransform):
     ``fill='mask'`` (default) pads with empty traversals whose mask is False;
     ``fill='repeat'`` repeats the available ones cyclically (the authors' way, no mask
     information). With none: ``num_traversals`` empty traversals, all masked.
+    ``num_traversals=0`` (the paper's N_max = 0 row) loads nothing and gives one empty,
+    masked slot, so the detector sees its "no past" input.
 
     Required keys: ``past_traversals`` (list of dicts with ``frames``: store tokens),
     ``traversal_store``, ``lidar2global`` (4, 4).
@@ -33,15 +37,18 @@ class LoadPastTraversals(BaseTransform):
     augmentations, which edit ``cam2img`` in place (AsyncDepthRenderer needs the original).
 
     Args:
-        num_traversals (int): T, the number of traversals produced. Defaults to 5.
+        num_traversals (int): T, the number of traversals produced (0: one masked empty
+            slot). Defaults to 5.
         select (str): 'random' or 'first'. Defaults to 'first'.
         top_k (int, optional): With 'random', draw from the best top_k only.
         fill (str): 'mask' or 'repeat'. Defaults to 'mask'.
     """
 
-    def __init__(self, num_traversals=5, select='first', top_k=None, fill='mask'):
-        if num_traversals < 1:
-            raise ValueError(f'num_traversals must be >= 1, got {num_traversals}')
+    def __init__(self, num_traversals: int = 5, select: str = 'first',
+                 top_k: Optional[int] = None, fill: str = 'mask'):
+        if int(num_traversals) != num_traversals or num_traversals < 0:
+            raise ValueError(f'num_traversals must be an integer >= 0, got {num_traversals!r}')
+        num_traversals = int(num_traversals)
         if select not in ('random', 'first'):
             raise ValueError(f"select must be 'random' or 'first', got {select!r}")
         if fill not in ('mask', 'repeat'):
@@ -72,8 +79,9 @@ class LoadPastTraversals(BaseTransform):
                     np.float32))
             points.append(np.concatenate(parts) if parts else np.zeros((0, 3), np.float32))
         mask = [True] * len(points)
-        if len(points) < self.num_traversals:
-            missing = self.num_traversals - len(points)
+        slots = max(self.num_traversals, 1)
+        if len(points) < slots:
+            missing = slots - len(points)
             if self.fill == 'repeat' and points:
                 points += [points[i % len(points)] for i in range(missing)]
                 mask += [True] * missing
@@ -97,7 +105,9 @@ class PastTraversalNoise(BaseTransform):
 
     One draw per sample, applied to every past point (current LiDAR frame): a translation
     along a random unit vector with length ~ N(0, sigma_t) and a yaw about the LiDAR z axis
-    ~ N(0, sigma_r degrees). Usable at test time and as training augmentation.
+    ~ N(0, sigma_r degrees). Usable at test time and as training augmentation; with both
+    sigmas 0 it is the identity (the SynthTown pipelines keep it in place so that the
+    ``past_noise`` knob only sets its values).
 
     Required / modified keys: ``past_points`` (list of (P_t, 3) arrays; replaced, not
     written into). Added key: ``past_noise`` dict(translation (3,), yaw (rad)).
@@ -109,12 +119,15 @@ class PastTraversalNoise(BaseTransform):
             (seed, sample_idx): the same noise every epoch and in any worker order.
     """
 
-    def __init__(self, sigma_t=0.0, sigma_r=0.0, seed=None):
+    def __init__(self, sigma_t: float = 0.0, sigma_r: float = 0.0, seed: Optional[int] = None):
         if sigma_t < 0 or sigma_r < 0:
             raise ValueError(f'sigmas must be >= 0, got sigma_t={sigma_t}, sigma_r={sigma_r}')
         self.sigma_t, self.sigma_r, self.seed = float(sigma_t), float(sigma_r), seed
 
     def transform(self, results):
+        if self.sigma_t == 0 and self.sigma_r == 0:
+            results['past_noise'] = dict(translation=np.zeros(3), yaw=0.0)
+            return results
         if self.seed is None:
             rng = np.random.default_rng(np.random.randint(2**31))
         else:

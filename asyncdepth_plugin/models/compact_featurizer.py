@@ -1,0 +1,107 @@
+"""A cheaper, order-invariant depth featurizer: summarise the traversals per pixel, then
+run ONE small CNN (beyond the paper; the learned featurizer runs one ResNet per traversal).
+
+Shape legend: B batch, T traversals, H x W input, S statistics channels (4), C channels,
+h_l x w_l level l.
+
+Per pixel, over the real traversals (``mask``) whose map has a point there: the fraction
+of traversals with a point, and the mean, min and max of their encoded depths
+(:func:`~.depth_featurizer.encode_depth`; -1 where no traversal has a point). These are
+symmetric in the traversals, so the output does not depend on their order, and a
+masked traversal changes nothing. ``input_stride`` > 1 max-pools the statistics first
+(the farthest valid value wins, as in the depth maps); use an FPN with
+``start_level=0`` then, so the levels keep the image's strides.
+"""
+from typing import Optional, Tuple
+
+import torch
+import torch.nn.functional as F
+from mmdet3d.registry import MODELS
+from mmengine.model import BaseModule
+
+from .depth_featurizer import DEPTH_ENCODINGS, encode_depth
+
+__all__ = ['CompactDepthFeaturizer', 'traversal_statistics']
+
+
+def traversal_statistics(depth: torch.Tensor, mask: torch.Tensor, encoding: str = 'scaled',
+                         depth_scale: float = 50.0) -> torch.Tensor:
+    """Per-pixel statistics over the traversals.
+
+    Args:
+        depth (Tensor): (B, T, H, W) metres, -1 empty.
+        mask (Tensor): (B, T) bool, real traversals.
+        encoding (str): Depth encoding of the mean / min / max channels.
+        depth_scale (float): Its constant.
+
+    Returns:
+        Tensor: (B, 4, H, W): fraction of real traversals with a point, then mean, min
+        and max encoded depth (-1 where no traversal has a point).
+    """
+    valid = (depth > 0) & mask.bool()[:, :, None, None]
+    enc = encode_depth(depth, encoding, depth_scale)
+    n = valid.sum(1)
+    has = n > 0
+    frac = n.to(depth.dtype) / mask.sum(1).clamp(min=1).to(depth.dtype)[:, None, None]
+    empty = torch.full_like(frac, -1.0)
+    mean = torch.where(valid, enc, torch.zeros_like(enc)).sum(1) / n.clamp(min=1)
+    lo = torch.where(valid, enc, torch.full_like(enc, float('inf'))).amin(1)
+    hi = torch.where(valid, enc, torch.full_like(enc, float('-inf'))).amax(1)
+    return torch.stack([frac, torch.where(has, mean, empty), torch.where(has, lo, empty),
+                        torch.where(has, hi, empty)], 1)
+
+
+@MODELS.register_module()
+class CompactDepthFeaturizer(BaseModule):
+    """Traversal statistics -> one CNN (+ FPN): the same levels as DepthFeaturizer.
+
+    Args:
+        backbone (dict): An mmdet backbone with ``in_channels=4``. Default: ResNet-18 at
+            half width (base_channels 32).
+        neck (dict): An mmdet neck. Default: FPN [32, 64, 128, 256] -> 128, start level 1,
+            5 outputs (strides 8..128).
+        input_stride (int): Max-pool the statistics by this factor first. Defaults to 1.
+        depth_encoding (str): See :func:`encode_depth`. Defaults to 'scaled'.
+        depth_scale (float): Its constant in metres. Defaults to 50.
+        init_cfg (dict, optional): mmengine init config.
+
+    Attributes:
+        out_channels (int): Channels of every level (the neck's).
+    """
+
+    def __init__(self,
+                 backbone: dict = dict(type='mmdet.ResNet', depth=18, in_channels=4,
+                                       base_channels=32, num_stages=4,
+                                       out_indices=(0, 1, 2, 3), style='pytorch',
+                                       norm_eval=False,
+                                       norm_cfg=dict(type='BN', requires_grad=True),
+                                       init_cfg=None),
+                 neck: dict = dict(type='mmdet.FPN', in_channels=[32, 64, 128, 256],
+                                   out_channels=128, start_level=1,
+                                   add_extra_convs='on_output', num_outs=5,
+                                   relu_before_extra_convs=True),
+                 input_stride: int = 1, depth_encoding: str = 'scaled',
+                 depth_scale: float = 50.0, init_cfg: Optional[dict] = None):
+        super().__init__(init_cfg=init_cfg)
+        if depth_encoding not in DEPTH_ENCODINGS:
+            raise ValueError(f'depth_encoding must be one of {DEPTH_ENCODINGS}, got '
+                             f'{depth_encoding!r}')
+        if int(input_stride) < 1:
+            raise ValueError(f'input_stride must be >= 1, got {input_stride}')
+        self.backbone = MODELS.build(backbone)
+        self.neck = MODELS.build(neck)
+        self.out_channels = int(neck['out_channels'])
+        self.input_stride = int(input_stride)
+        self.depth_encoding, self.depth_scale = depth_encoding, float(depth_scale)
+
+    def forward(self, depth: torch.Tensor, mask: torch.Tensor) -> Tuple[torch.Tensor, ...]:
+        """Args: depth (B, T, H, W) metres, mask (B, T) bool. Returns: per level
+        (B, C, h_l, w_l)."""
+        if depth.dim() != 4 or mask.shape != depth.shape[:2]:
+            raise ValueError(f'depth must be (B, T, H, W) and mask (B, T); got '
+                             f'{tuple(depth.shape)} and {tuple(mask.shape)}')
+        x = traversal_statistics(depth, mask, self.depth_encoding, self.depth_scale)
+        if self.input_stride > 1:
+            s = self.input_stride
+            x = F.max_pool2d(x, s, s, ceil_mode=True)
+        return tuple(self.neck(self.backbone(x)))
