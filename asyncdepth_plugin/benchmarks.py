@@ -132,7 +132,8 @@ def bench_render_chunks(chunk_sizes=(16, 32, 64), repeats=5, threads=1, hw=(384,
     return rows
 
 
-def bench_featurizer(config, img_hw=(96, 128), num_traversals=5, repeats=5, threads=1):
+def bench_featurizer(config, img_hw=(96, 128), num_traversals=5, repeats=5, threads=1,
+                     featurizer=None):
     """Forward latency and peak memory of an FCOS3D + AsyncDepth config with and without
     its depth branch, same input.
 
@@ -141,18 +142,21 @@ def bench_featurizer(config, img_hw=(96, 128), num_traversals=5, repeats=5, thre
     that peak memory is its own): it builds the model, times one eval-mode forward
     (features + head, no box decoding or NMS) of one image of ``img_hw`` with
     ``num_traversals`` depth maps, best of ``repeats`` after a warm-up, and reads the
-    process's peak resident memory.
+    process's peak resident memory. ``featurizer`` picks a depth branch of the config's
+    ``depth_featurizers`` (the knob ``depth_featurizer_type``; default the config's).
 
     Returns:
         dict: ``with`` / ``without`` (``ms``, ``model_mb`` resident after building,
         ``peak_mb`` the process's peak), ``overhead_ms``, ``overhead_pct`` and the sizes.
     """
     ctx = multiprocessing.get_context('spawn')
-    out = dict(img_hw=tuple(img_hw), num_traversals=num_traversals, threads=threads)
+    out = dict(img_hw=tuple(img_hw), num_traversals=num_traversals, threads=threads,
+               featurizer=featurizer)
     for variant in ('without', 'with'):
         with ctx.Pool(1) as pool:
             out[variant] = pool.apply(_featurizer_variant, (config, variant, tuple(img_hw),
-                                                             num_traversals, repeats, threads))
+                                                             num_traversals, repeats, threads,
+                                                             featurizer))
     out['overhead_ms'] = out['with']['ms'] - out['without']['ms']
     out['overhead_pct'] = 100 * (out['with']['ms'] / out['without']['ms'] - 1)
     return out
@@ -163,7 +167,8 @@ def _resident_mb():
         return int(f.read().split()[1]) * resource.getpagesize() / 2**20
 
 
-def _featurizer_variant(config, variant, img_hw, num_traversals, repeats, threads):
+def _featurizer_variant(config, variant, img_hw, num_traversals, repeats, threads,
+                        featurizer=None):
     """One variant of :func:`bench_featurizer`, in its own process."""
     import warnings
     warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
@@ -172,10 +177,14 @@ def _featurizer_variant(config, variant, img_hw, num_traversals, repeats, thread
     from mmengine.config import Config
 
     import asyncdepth_plugin  # noqa: F401  (registers the plugin in the child)
+    from asyncdepth_plugin.apis import apply_knobs
 
     register_all_modules(init_default_scope=True)
     torch.set_num_threads(threads)
-    mcfg = copy.deepcopy(Config.fromfile(config).model)
+    cfg = Config.fromfile(config)
+    if featurizer is not None:
+        cfg.depth_featurizer_type = featurizer
+    mcfg = copy.deepcopy(apply_knobs(cfg).model)
     if variant == 'without':
         mcfg.type = 'FCOSMono3D'
         mcfg.pop('depth_featurizer')

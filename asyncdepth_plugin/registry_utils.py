@@ -1,5 +1,5 @@
 """Which names this package has put into the OpenMMLab registries."""
-from mmengine.registry import MODEL_WRAPPERS
+from mmengine.registry import MODEL_WRAPPERS, RUNNERS
 
 __all__ = ['registered_components']
 
@@ -8,6 +8,7 @@ def _registries():
     from mmdet3d import registry as r
     return {'MODELS': r.MODELS, 'TRANSFORMS': r.TRANSFORMS, 'DATASETS': r.DATASETS,
             'METRICS': r.METRICS, 'TASK_UTILS': r.TASK_UTILS, 'HOOKS': r.HOOKS,
+            'RUNNERS': RUNNERS,
             'MODEL_WRAPPERS': MODEL_WRAPPERS}
 
 

@@ -62,3 +62,28 @@ def prepared_ithaca(synthtown_ithaca, tmp_path_factory):
     out = str(tmp_path_factory.mktemp('prepared') / 'ithaca365')
     return synthtown_ithaca[0], out, create_ithaca365(synthtown_ithaca[0], out,
                                                       progress=False)
+
+
+def _data_root(tmp_path_factory, name, links):
+    root = tmp_path_factory.mktemp(name)
+    for link, target in links.items():
+        os.symlink(target, root / link)
+    return str(root) + '/'
+
+
+@pytest.fixture(scope='session')
+def lyft_data_root(prepared_lyft, tmp_path_factory):
+    """A ``data_root`` laid out as the SynthTown Lyft configs expect (DATA/synthtown-lyft,
+    DATA/lyft-resplit), for ``--cfg-options data_root=...``."""
+    raw, out, _ = prepared_lyft
+    return _data_root(tmp_path_factory, 'data_lyft', {'synthtown-lyft': raw,
+                                                      'lyft-resplit': out})
+
+
+@pytest.fixture(scope='session')
+def ithaca_data_root(prepared_ithaca, tmp_path_factory):
+    """The same for the SynthTown Ithaca365 configs (DATA/synthtown-ithaca365,
+    DATA/ithaca365)."""
+    raw, out, _ = prepared_ithaca
+    return _data_root(tmp_path_factory, 'data_ithaca', {'synthtown-ithaca365': raw,
+                                                        'ithaca365': out})

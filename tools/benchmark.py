@@ -19,7 +19,7 @@ from asyncdepth_plugin.benchmarks import (  # noqa: E402
 
 CONFIGS = osp.join(osp.dirname(osp.abspath(__file__)), '..', 'configs', 'asyncdepth')
 SYNTHTOWN = osp.join(CONFIGS,
-                     'fcos3d-asyncdepth_r18_fpn_head-gn_1xb2-40it_synthtown-lyft-mono3d.py')
+                     'fcos3d-asyncdepth_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py')
 PAPER = osp.join(CONFIGS,
                  'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb2-20e_lyft-resplit-mono3d.py')
 
@@ -42,8 +42,8 @@ def print_render(repeats):
               f"{row['cameras_per_point']:.2f} of 6 cameras")
 
 
-def print_featurizer(name, config, hw, repeats):
-    f = bench_featurizer(config, img_hw=hw, repeats=repeats)
+def print_featurizer(name, config, hw, repeats, featurizer=None):
+    f = bench_featurizer(config, img_hw=hw, repeats=repeats, featurizer=featurizer)
     print(f"featurizer overhead, {name}, one image {hw[0]}x{hw[1]}, {f['num_traversals']} "
           f"traversals, {f['threads']} thread, best of {repeats}, each variant in its own "
           f"process:")
@@ -68,5 +68,7 @@ if __name__ == '__main__':
         for hw in ((96, 128), (384, 800)):
             print_featurizer('SynthTown config (R18 image backbone, R18 + FPN depth branch)',
                              SYNTHTOWN, hw, a.repeats)
+            print_featurizer('SynthTown config, compact depth branch (traversal statistics, '
+                             'one half-width R18 + FPN)', SYNTHTOWN, hw, a.repeats, 'compact')
         print_featurizer('paper-sized config (R101-caffe-DCN image backbone, R18 + FPN '
                          'depth branch)', PAPER, tuple(a.paper_hw), a.paper_repeats)

@@ -19,7 +19,10 @@ def test_paper_config(name):
     assert m.type == 'AsyncDepthFCOSMono3D'
     assert m.backbone.depth == 101 and m.backbone.dcn.type == 'DCNv2'
     assert m.backbone.stage_with_dcn == (False, False, True, True)
-    assert m.bbox_head.in_channels == 384 and m.bbox_head.bbox_code_size == 7
+    assert m.bbox_head.bbox_code_size == 7 and m.bbox_head.dcn_on_last_conv
+    assert m.backbone.frozen_stages == 1 and m.backbone.norm_eval   # the pretrained setting
+    assert m.depth_featurizer.backbone.norm_eval and m.depth_featurizer.get(
+        'depth_encoding', 'raw') == 'raw'                                # the authors' input
     assert m.train_cfg.code_weight == [1.0, 1.0, 0.2, 1.0, 1.0, 1.0, 1.0]
     assert cfg.optim_wrapper.optimizer.lr == 0.002 and cfg.train_cfg.max_epochs == 20
     assert cfg.param_scheduler[1].milestones == [10, 15]
@@ -34,3 +37,4 @@ def test_paper_config(name):
     model = MODELS.build(m)
     assert type(model).__name__ == 'AsyncDepthFCOSMono3D'
     assert model.depth_featurizer.backbone.conv1.in_channels == 1
+    assert model.bbox_head.cls_convs[0].conv.in_channels == 384           # 256 + 128

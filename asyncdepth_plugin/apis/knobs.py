@@ -1,0 +1,220 @@
+"""Experiment knobs: one top-level config key per ablation, written into what it controls.
+
+mmengine resolves a config's variables when it parses the file, so ``--cfg-options
+num_traversals=2`` alone would change the top-level value and nothing that was built
+from it. The plugin's configs therefore declare their knobs as top-level keys and set
+``runner_type = 'AsyncDepthRunner'``; that runner (and ``tools/ablate.py``) calls
+:func:`apply_knobs` after the overrides and before anything is built, so the dumped config
+and the built pipelines and model agree. mmdet3d's own ``tools/train.py`` and
+``tools/test.py`` build the runner from ``runner_type`` too.
+
+Every knob is optional; a config without a key is left as it is. The table below is
+:data:`KNOBS`; README.md lists the command lines.
+"""
+import copy
+import os.path as osp
+from typing import Iterator, List, Optional
+
+from mmengine.config import Config, ConfigDict
+
+__all__ = ['KNOBS', 'apply_knobs', 'iter_pipelines', 'find_transforms']
+
+KNOBS = {
+    'data_root': 'data_root of every dataloader; the evaluators follow their dataset',
+    'train_ann_file': 'info file of the training dataset (relative to data_root)',
+    'test_ann_file': 'info file of the val / test datasets (relative to data_root)',
+    'classes': 'the detected and evaluated classes (a subset of the info files\'); the '
+               'head\'s num_classes follows',
+    'num_traversals': 'past traversals at training (LoadPastTraversals; 0 = none, masked); '
+                      'also at test time unless test_num_traversals is set',
+    'test_num_traversals': 'past traversals at val / test time (the paper\'s N_max)',
+    'depth_pool': "pooling over traversals: 'mean' or 'max'",
+    'depth_featurizer_type': "a key of depth_featurizers ('learned', 'downsample_average', "
+                             "'compact'); the fusion and head widths follow",
+    'depth_featurizer_init': 'None (random) or a LOCAL checkpoint for the depth backbone',
+    'past_noise': 'test-time localisation noise: dict(sigma_t=m, sigma_r=deg, seed=int)',
+    'train_past_noise': 'training localisation noise (augmentation), same keys',
+    'sync_depth': 'True: render the current LiDAR scan instead (the SyncDepth oracle)',
+    'max_iters': 'training length; schedulers ending at the old length end at the new one',
+}
+
+_TRAIN_LOADERS = ('train_dataloader', )
+_TEST_LOADERS = ('val_dataloader', 'test_dataloader')
+_EVALUATORS = {'val_dataloader': 'val_evaluator', 'test_dataloader': 'test_evaluator'}
+
+
+def _datasets(loader: dict) -> Iterator[dict]:
+    """The dataset config of a dataloader and those wrapped in it (RepeatDataset, ...)."""
+    ds = loader.get('dataset') if isinstance(loader, dict) else None
+    while isinstance(ds, dict):
+        yield ds
+        for inner in ds.get('datasets', []) or []:
+            yield from _datasets(dict(dataset=inner))
+        ds = ds.get('dataset')
+
+
+def iter_pipelines(cfg: Config, which: str = 'all') -> Iterator[List[dict]]:
+    """The pipelines (lists of transform configs) of the dataloaders.
+
+    Args:
+        cfg (Config): The config.
+        which (str): 'train', 'test' (val and test) or 'all'.
+    """
+    names = dict(train=_TRAIN_LOADERS, test=_TEST_LOADERS,
+                 all=_TRAIN_LOADERS + _TEST_LOADERS)[which]
+    for name in names:
+        for ds in _datasets(cfg.get(name) or {}):
+            if isinstance(ds.get('pipeline'), list):
+                yield ds['pipeline']
+
+
+def find_transforms(cfg: Config, type_name: str, which: str = 'all') -> List[dict]:
+    """Every transform config of type ``type_name`` in the chosen pipelines."""
+    return [t for p in iter_pipelines(cfg, which) for t in p
+            if isinstance(t, dict) and t.get('type') == type_name]
+
+
+def _require(found: list, knob: str, what: str, which: str) -> list:
+    if not found:
+        raise KeyError(f'knob {knob!r}: the {which} pipelines have no {what}; this config '
+                       'has no AsyncDepth branch there')
+    return found
+
+
+def _noise(value, knob):
+    value = dict(value or {})
+    unknown = set(value) - {'sigma_t', 'sigma_r', 'seed'}
+    if unknown:
+        raise KeyError(f'knob {knob!r}: unknown keys {sorted(unknown)} (sigma_t, sigma_r, '
+                       'seed)')
+    return value
+
+
+def _ann_path(ds: dict) -> Optional[str]:
+    ann = ds.get('ann_file')
+    if ann is None:
+        return None
+    root = ds.get('data_root') or ''
+    return ann if osp.isabs(ann) or not root else osp.join(root, ann)
+
+
+def _leaf_datasets(loader):
+    """The datasets that read an info file (not wrappers such as RepeatDataset)."""
+    return [ds for ds in _datasets(loader or {}) if 'ann_file' in ds]
+
+
+def _apply_data(cfg):
+    for name in _TRAIN_LOADERS + _TEST_LOADERS:
+        for ds in _leaf_datasets(cfg.get(name)):
+            if cfg.get('data_root') is not None:
+                ds['data_root'] = cfg.data_root
+            key = 'train_ann_file' if name in _TRAIN_LOADERS else 'test_ann_file'
+            if cfg.get(key) is not None:
+                ds['ann_file'] = cfg[key]
+            if cfg.get('classes') is not None:
+                ds.setdefault('metainfo', {})['classes'] = tuple(cfg.classes)
+    for loader, ev_name in _EVALUATORS.items():
+        ev, ds = cfg.get(ev_name), next(iter(_leaf_datasets(cfg.get(loader))), None)
+        if not isinstance(ev, dict) or ev.get('type') != 'AsyncDepthDetMetric' or ds is None:
+            continue
+        path = _ann_path(ds)
+        if ev.get('ann_file') is None:
+            ev['ann_file'] = path
+        elif path is not None and osp.normpath(ev['ann_file']) != osp.normpath(path):
+            raise ValueError(f'{ev_name}.ann_file is {ev["ann_file"]!r} but {loader} reads '
+                             f'{path!r}: the metric would score the predictions against '
+                             'other frames. Leave the evaluator\'s ann_file unset (it follows '
+                             'the dataset) or make them equal')
+
+
+def _apply_traversals(cfg):
+    train_n = cfg.get('num_traversals')
+    test_n = cfg.get('test_num_traversals')
+    test_n = train_n if test_n is None else test_n
+    if train_n is not None:
+        for t in find_transforms(cfg, 'LoadPastTraversals', 'train'):
+            t['num_traversals'] = int(train_n)
+    if test_n is not None:
+        for t in find_transforms(cfg, 'LoadPastTraversals', 'test'):
+            t['num_traversals'] = int(test_n)
+    for knob, which in (('train_past_noise', 'train'), ('past_noise', 'test')):
+        if cfg.get(knob) is None:
+            continue
+        value = _noise(cfg[knob], knob)
+        found = find_transforms(cfg, 'PastTraversalNoise', which)
+        if not found and not (value.get('sigma_t') or value.get('sigma_r')):
+            continue
+        for t in _require(found, knob, 'PastTraversalNoise', which):
+            t.update(value)
+    if cfg.get('sync_depth') is not None:
+        for t in find_transforms(cfg, 'AsyncDepthRenderer'):
+            t['sync'] = bool(cfg.sync_depth)
+
+
+def _apply_model(cfg):
+    model = cfg.get('model')
+    head = model.get('bbox_head') if isinstance(model, dict) else None
+    if cfg.get('classes') is not None and isinstance(head, dict) and 'num_classes' in head:
+        head['num_classes'] = len(cfg.classes)
+    if not isinstance(model, dict) or 'depth_featurizer' not in model:
+        return
+    kind = cfg.get('depth_featurizer_type')
+    if kind is not None:
+        table = cfg.get('depth_featurizers') or {}
+        if kind not in table:
+            raise KeyError(f'knob depth_featurizer_type={kind!r}: not a key of this config\'s '
+                           f'depth_featurizers ({", ".join(table) or "none defined"})')
+        model['depth_featurizer'] = copy.deepcopy(table[kind])
+    feat = model['depth_featurizer']
+    if cfg.get('depth_pool') is not None and 'pool' in feat:
+        feat['pool'] = cfg.depth_pool
+    if 'depth_featurizer_init' in cfg and isinstance(feat.get('backbone'), dict):
+        path = cfg.depth_featurizer_init
+        if path is not None and not osp.isfile(path):
+            raise FileNotFoundError(f'knob depth_featurizer_init: no checkpoint at {path!r} '
+                                    '(a local file; nothing is downloaded)')
+        feat['backbone']['init_cfg'] = (None if path is None else
+                                        dict(type='Pretrained', checkpoint=path))
+
+
+def _apply_schedule(cfg):
+    n = cfg.get('max_iters')
+    loop = cfg.get('train_cfg')
+    if n is None or not isinstance(loop, dict) or 'max_iters' not in loop:
+        return
+    old, n = loop['max_iters'], int(n)
+    loop['max_iters'] = n
+    if loop.get('val_interval') is not None and (loop['val_interval'] == old
+                                                 or loop['val_interval'] > n):
+        loop['val_interval'] = n                 # validate at the end, as before
+    scheds = cfg.get('param_scheduler') or []
+    for s in scheds if isinstance(scheds, list) else [scheds]:
+        if s.get('by_epoch', True) or s.get('end') != old:
+            continue
+        s['end'] = n
+        if 'T_max' in s:
+            s['T_max'] = n - s.get('begin', 0)
+
+
+def apply_knobs(cfg: Config) -> Config:
+    """Write the config's knobs (:data:`KNOBS`) into its pipelines, model, evaluators and
+    schedule, in place.
+
+    Args:
+        cfg (Config): A parsed config, overrides merged.
+
+    Returns:
+        Config: ``cfg``.
+
+    Raises:
+        KeyError: a knob whose target this config lacks (e.g. noise without a
+            PastTraversalNoise step), or an unknown featurizer type.
+        ValueError: an evaluator's ``ann_file`` that is not its dataset's.
+    """
+    if not isinstance(cfg, (Config, ConfigDict, dict)):
+        raise TypeError(f'apply_knobs needs a Config, got {type(cfg).__name__}')
+    _apply_data(cfg)
+    _apply_traversals(cfg)
+    _apply_model(cfg)
+    _apply_schedule(cfg)
+    return cfg

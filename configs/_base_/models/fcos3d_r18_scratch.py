@@ -1,0 +1,46 @@
+# FCOS3D with a ResNet-18 image backbone trained from random init (the CPU-sized
+# SynthTown configs), and its AsyncDepth branch as variables for the AsyncDepth configs.
+# Deviations from the stock (pretrained, frozen) FCOS3D settings, each for random init on
+# a CPU (docs/experiments.md):
+# - every stage trains and BN runs in train mode with a learnable affine (frozen BN of a
+#   random network is an identity for ever);
+# - the head's last conv is a plain conv (mmcv's DCNv2 backward is 65 % of a CPU step);
+# - the depth branch trains its BN too, and sees metres / 50 (raw metres, -1 to 90, are
+#   the authors' input to a pretrained, norm-frozen ResNet).
+_base_ = ['mmdet3d::_base_/models/fcos3d.py']
+
+model = dict(
+    data_preprocessor=dict(type='AsyncDepthDataPreprocessor', mean=[123.675, 116.28, 103.53],
+                           std=[58.395, 57.12, 57.375], bgr_to_rgb=True, pad_size_divisor=32),
+    backbone=dict(depth=18, style='pytorch', frozen_stages=-1,
+                  norm_cfg=dict(type='BN', requires_grad=True), norm_eval=False,
+                  init_cfg=None),
+    neck=dict(in_channels=[64, 128, 256, 512]),
+    bbox_head=dict(bbox_code_size=7, pred_attrs=False, pred_velo=False,
+                   group_reg_dims=(2, 1, 3, 1), reg_branch=((256, ), ) * 4,
+                   bbox_coder=dict(type='FCOS3DBBoxCoder', code_size=7),
+                   dcn_on_last_conv=False),
+    train_cfg=dict(code_weight=[1.0, 1.0, 0.2, 1.0, 1.0, 1.0, 1.0]))
+
+# The AsyncDepth branch (used by configs/asyncdepth/*: model = {{_base_.asyncdepth_model}}).
+# depth_featurizers holds every variant; the knob depth_featurizer_type picks one.
+depth_backbone = dict(type='mmdet.ResNet', depth=18, in_channels=1, num_stages=4,
+                      out_indices=(0, 1, 2, 3), style='pytorch', norm_eval=False,
+                      norm_cfg=dict(type='BN', requires_grad=True), init_cfg=None)
+depth_fpn = dict(type='mmdet.FPN', in_channels=[64, 128, 256, 512], out_channels=128,
+                 start_level=1, add_extra_convs='on_output', num_outs=5,
+                 relu_before_extra_convs=True)
+depth_featurizers = dict(
+    learned=dict(type='DepthFeaturizer', backbone=depth_backbone, neck=depth_fpn,
+                 pool='mean', depth_encoding='scaled', depth_scale=50.0),
+    downsample_average=dict(type='DownsampleAverage', strides=(8, 16, 32, 64, 128),
+                            depth_encoding='scaled', depth_scale=50.0),
+    # beyond the paper: per-pixel traversal statistics through ONE half-width ResNet-18
+    compact=dict(type='CompactDepthFeaturizer', depth_encoding='scaled', depth_scale=50.0),
+)
+depth_featurizer_type = 'learned'
+depth_pool = 'mean'
+depth_featurizer_init = None
+asyncdepth_model = dict(type='AsyncDepthFCOSMono3D',
+                        depth_featurizer=depth_featurizers['learned'],
+                        fusion=dict(type='FusionConcat'))

@@ -1,0 +1,153 @@
+"""Every ablation knob, given as --cfg-options would give it, reaches what is built."""
+import argparse
+import os.path as osp
+
+import pytest
+import torch
+from conftest import REPO
+from mmcv.transforms import Compose
+from mmdet3d.registry import DATASETS, METRICS, MODELS, RUNNERS
+from mmengine.config import Config, DictAction
+from mmengine.registry import init_default_scope
+
+from asyncdepth_plugin.apis import apply_knobs
+
+NAME = 'r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'
+BASELINE = osp.join(REPO, 'configs', 'fcos3d', 'fcos3d_' + NAME)
+ASYNCDEPTH = osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_' + NAME)
+
+
+def load(path, *options):
+    """The config as tools/train.py sees it after ``--cfg-options OPTIONS``, knobs applied."""
+    parser = argparse.ArgumentParser()
+    parser.add_argument('--cfg-options', nargs='+', action=DictAction)
+    cfg = Config.fromfile(path)
+    if options:
+        cfg.merge_from_dict(parser.parse_args(['--cfg-options', *options]).cfg_options)
+    return apply_knobs(cfg)
+
+
+def transforms(cfg, loader, type_name):
+    init_default_scope('mmdet3d')
+    pipeline = Compose(cfg[loader].dataset.pipeline)
+    return [t for t in pipeline.transforms if type(t).__name__ == type_name]
+
+
+def test_num_traversals_train_and_test_including_zero():
+    cfg = load(ASYNCDEPTH, 'num_traversals=2')
+    assert [t.num_traversals for t in transforms(cfg, 'train_dataloader',
+                                                 'LoadPastTraversals')] == [2]
+    assert [t.num_traversals for t in transforms(cfg, 'test_dataloader',
+                                                 'LoadPastTraversals')] == [2]
+    assert transforms(cfg, 'train_dataloader', 'LoadPastTraversals')[0].select == 'random'
+    cfg = load(ASYNCDEPTH, 'test_num_traversals=0')
+    assert transforms(cfg, 'train_dataloader', 'LoadPastTraversals')[0].num_traversals == 5
+    load0 = transforms(cfg, 'test_dataloader', 'LoadPastTraversals')[0]
+    assert load0.num_traversals == 0
+    out = load0.transform(dict(past_traversals=[dict(frames=['never-read'])],
+                               traversal_store=None, lidar2global=torch.eye(4).numpy()))
+    assert out['past_mask'].tolist() == [False] and len(out['past_points'][0]) == 0
+    assert transforms(cfg, 'val_dataloader', 'LoadPastTraversals')[0].num_traversals == 0
+
+
+def test_data_root_and_info_files_reach_datasets_and_evaluators(prepared_lyft, tmp_path):
+    raw, out, _ = prepared_lyft
+    # the study's layout: DATA/synthtown-lyft/v1.01-train and DATA/lyft-resplit/*.pkl
+    data = tmp_path / 'data'
+    data.mkdir()
+    (data / 'synthtown-lyft').symlink_to(raw)
+    (data / 'prepared').symlink_to(out)
+    cfg = load(ASYNCDEPTH, f'data_root={data}/', 'train_ann_file=prepared/lyft_infos_train.pkl',
+               'test_ann_file=prepared/lyft_infos_test.pkl')
+    train = DATASETS.build(cfg.train_dataloader.dataset)
+    test = DATASETS.build(cfg.test_dataloader.dataset)
+    assert train.ann_file == osp.join(f'{data}/', 'prepared/lyft_infos_train.pkl')
+    assert len(train) > 0 and len(test) > 0
+    assert test[0]['inputs']['img'].shape[0] == 3           # images found under data_root
+    for name in ('val_evaluator', 'test_evaluator'):
+        metric = METRICS.build(cfg[name])
+        assert metric.ann_file == test.ann_file
+    # an evaluator pointing at another file is refused before anything runs
+    cfg = Config.fromfile(ASYNCDEPTH)
+    cfg.test_evaluator = dict(type='AsyncDepthDetMetric', ann_file='other/infos.pkl')
+    with pytest.raises(ValueError, match='other frames'):
+        apply_knobs(cfg)
+
+
+@pytest.mark.parametrize('kind,cls,width', [('learned', 'DepthFeaturizer', 384),
+                                            ('downsample_average', 'DownsampleAverage', 257),
+                                            ('compact', 'CompactDepthFeaturizer', 384)])
+def test_featurizer_type_and_the_widths_follow(kind, cls, width):
+    model = MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_type={kind}').model)
+    assert type(model.depth_featurizer).__name__ == cls
+    assert model.bbox_head.cls_convs[0].conv.in_channels == width
+    feats = model.extract_feat(dict(imgs=torch.rand(1, 3, 64, 96),
+                                    past_depth=torch.full((1, 5, 64, 96), 20.0),
+                                    past_mask=torch.ones(1, 5, dtype=torch.bool)))
+    assert feats[0].shape[1] == width
+    with pytest.raises(KeyError, match='depth_featurizers'):
+        load(ASYNCDEPTH, 'depth_featurizer_type=resnet50')
+
+
+def test_pooling_and_featurizer_init(tmp_path):
+    model = MODELS.build(load(ASYNCDEPTH, 'depth_pool=max').model)
+    assert model.depth_featurizer.pool == 'max'
+    # a local checkpoint for the depth backbone: its weights are loaded by init_weights
+    src = MODELS.build(load(ASYNCDEPTH).model.depth_featurizer).backbone
+    ckpt = tmp_path / 'depth_r18.pth'
+    torch.save(dict(state_dict=src.state_dict()), ckpt)
+    model = MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_init={ckpt}').model)
+    model.init_weights()
+    torch.testing.assert_close(model.depth_featurizer.backbone.layer1[0].conv1.weight,
+                               src.layer1[0].conv1.weight)
+    with pytest.raises(FileNotFoundError, match='local file'):
+        load(ASYNCDEPTH, f'depth_featurizer_init={tmp_path}/missing.pth')
+
+
+def test_noise_and_sync_depth():
+    cfg = load(ASYNCDEPTH, 'past_noise.sigma_t=0.2', 'past_noise.sigma_r=1.0',
+               'past_noise.seed=7', 'train_past_noise.sigma_t=0.1')
+    test_noise = transforms(cfg, 'test_dataloader', 'PastTraversalNoise')[0]
+    assert (test_noise.sigma_t, test_noise.sigma_r, test_noise.seed) == (0.2, 1.0, 7)
+    train_noise = transforms(cfg, 'train_dataloader', 'PastTraversalNoise')[0]
+    assert (train_noise.sigma_t, train_noise.sigma_r) == (0.1, 0.0)
+    cfg = load(ASYNCDEPTH, 'sync_depth=True')
+    for loader in ('train_dataloader', 'test_dataloader'):
+        assert transforms(cfg, loader, 'AsyncDepthRenderer')[0].sync is True
+    # the baseline has no depth branch: noise there is an error, not a silent no-op
+    with pytest.raises(KeyError, match='PastTraversalNoise'):
+        load(BASELINE, 'past_noise.sigma_t=0.2')
+
+
+def test_classes_reach_datasets_and_head(lyft_data_root):
+    cfg = load(BASELINE, f'data_root={lyft_data_root}', 'classes=[car,pedestrian]')
+    assert MODELS.build(cfg.model).bbox_head.num_classes == 2
+    train = DATASETS.build(cfg.train_dataloader.dataset)
+    labels = {int(x) for i in range(0, len(train), 7)
+              for x in train.get_data_info(i)['ann_info']['gt_labels_3d']}
+    assert labels == {0, 1}                                  # trucks etc. dropped
+    assert DATASETS.build(cfg.test_dataloader.dataset).metainfo['classes'] == (
+        'car', 'pedestrian')
+
+
+def test_max_iters_moves_the_schedule():
+    cfg = load(BASELINE, 'max_iters=800')
+    assert cfg.train_cfg.max_iters == 800 and cfg.train_cfg.val_interval == 800
+    cosine = [s for s in cfg.param_scheduler if s.type == 'CosineAnnealingLR'][0]
+    assert cosine.end == 800 and cosine.T_max == 800
+
+
+def test_runner_applies_knobs_before_building(lyft_data_root, tmp_path):
+    """mmdet3d's own tools build the runner from runner_type: the knobs are applied there,
+    and the config dumped into the work dir is the one that ran."""
+    cfg = Config.fromfile(ASYNCDEPTH)
+    cfg.merge_from_dict({'data_root': lyft_data_root, 'num_traversals': 3, 'max_iters': 1})
+    cfg.work_dir = str(tmp_path / 'work')
+    runner = RUNNERS.build(cfg)
+    assert type(runner).__name__ == 'AsyncDepthRunner'
+    loader = runner.build_dataloader(runner.cfg.train_dataloader)
+    batch = next(iter(loader))
+    assert batch['inputs']['past_depth'][0].shape[0] == 3
+    dumped = Config.fromfile(osp.join(runner.work_dir, osp.basename(ASYNCDEPTH)))
+    assert dumped.train_dataloader.dataset.pipeline[2].num_traversals == 3
+    assert dumped.train_dataloader.dataset.data_root == lyft_data_root
