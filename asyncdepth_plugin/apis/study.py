@@ -1,0 +1,269 @@
+"""The SynthTown study in one call: world -> data -> baseline and AsyncDepth -> tables.
+
+Stages (each resumable; a finished stage is skipped, a killed training resumes from its
+last checkpoint):
+
+1. ``world``: SynthTown (``make_synthetic``) in ``OUT/data/synthtown-<format>``;
+2. ``data``: ``create_data`` into ``OUT/data/<lyft-resplit | ithaca365>``;
+3. ``train/<run>``: every run (the baseline, AsyncDepth, and each named train-time
+   variant of AsyncDepth) with the same schedule and seed, in ``OUT/train/<run>``;
+4. ``eval/<run>``: the paper's metric on the held-out split (``OUT/eval/<run>``);
+5. ``ablate``: the test-time ablations of the AsyncDepth checkpoint (``OUT/ablate``);
+6. ``figures``: Figure 1 / S1 pictures of a few test samples (``OUT/figures``);
+7. ``OUT/results.md`` / ``results.json``: the paper-layout tables.
+
+A stage is done when its ``.done.json`` marker exists; markers are written last and
+atomically, so a kill never leaves a stage that looks finished.
+"""
+import copy
+import json
+import os
+import os.path as osp
+from typing import Dict, Optional, Sequence
+
+from mmengine.config import Config
+from mmengine.logging import print_log
+
+from ..evaluation.comparison import comparison_rows, format_comparison, gain_summary
+from ..utils import atomic_write, dump_atomic
+from .ablate import run_ablation
+from .evaluate import evaluate_model, load_model
+from .knobs import apply_knobs
+from .launch import build_runner
+
+__all__ = ['DETECTOR_CONFIGS', 'TRAIN_VARIANTS', 'run_study', 'study_paths']
+
+_REPO_CONFIGS = osp.join(osp.dirname(osp.dirname(osp.dirname(osp.abspath(__file__)))),
+                         'configs')
+_FCOS_CPU = 'fcos3d_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-{fmt}-mono3d.py'
+
+# detector -> (baseline config, AsyncDepth config), relative to configs/, per format
+DETECTOR_CONFIGS = {
+    'fcos3d': ('fcos3d/' + _FCOS_CPU,
+               'asyncdepth/' + _FCOS_CPU.replace('fcos3d_', 'fcos3d-asyncdepth_')),
+}
+
+# train-time variants of the AsyncDepth run: name -> knob overrides (Table V and beyond)
+TRAIN_VARIANTS = {
+    'down-avg': dict(depth_featurizer_type='downsample_average'),
+    'max-pool': dict(depth_pool='max'),
+    'sync-depth': dict(sync_depth=True),
+    'noise-aug': dict(train_past_noise=dict(sigma_t=0.2, sigma_r=1.0, seed=None)),
+    'compact': dict(depth_featurizer_type='compact'),
+}
+
+_PREPARED = dict(lyft='lyft-resplit', ithaca365='ithaca365')
+
+
+def _configs_dir():
+    """configs/ of a source checkout, else the packaged copy (``.mim/configs``)."""
+    if osp.isdir(_REPO_CONFIGS):
+        return _REPO_CONFIGS
+    return osp.join(osp.dirname(osp.dirname(osp.abspath(__file__))), '.mim', 'configs')
+
+
+def study_paths(out: str, fmt: str) -> Dict[str, str]:
+    """Where the study puts things."""
+    data = osp.join(out, 'data')
+    return dict(data=data, world=osp.join(data, f'synthtown-{fmt}'),
+                prepared=osp.join(data, _PREPARED[fmt]), train=osp.join(out, 'train'),
+                eval=osp.join(out, 'eval'), ablate=osp.join(out, 'ablate'),
+                figures=osp.join(out, 'figures'), markers=osp.join(out, '.done'))
+
+
+class _Stages:
+    """Completion markers: ``OUT/.done/<stage>.json``."""
+
+    def __init__(self, root):
+        self.root = root
+        os.makedirs(root, exist_ok=True)
+
+    def _path(self, name):
+        return osp.join(self.root, name.replace('/', '__') + '.json')
+
+    def get(self, name):
+        path = self._path(name)
+        if not osp.isfile(path):
+            return None
+        with open(path) as f:
+            return json.load(f)
+
+    def done(self, name, info):
+        dump_atomic(info, self._path(name))
+        return info
+
+
+def _run_cfg(config, paths, fmt, iters, overrides, seed):
+    cfg = Config.fromfile(config)
+    cfg.merge_from_dict(dict(overrides))
+    cfg.data_root = paths['data'] + '/'
+    if iters is not None:
+        cfg.max_iters = int(iters)
+    cfg.randomness = dict(seed=seed)
+    return cfg
+
+
+def _train(name, cfg, paths, stages, settings):
+    info = stages.get(f'train/{name}')
+    if info is not None and info.get('settings') != settings:
+        raise ValueError(f'{paths["train"]}/{name} was trained with {info.get("settings")}, '
+                         f'not {settings}; use another --out')
+    if info is not None and osp.isfile(info['checkpoint']):
+        return info['checkpoint']
+    work = osp.join(paths['train'], name)
+    cfg = copy.deepcopy(cfg)
+    cfg.work_dir = work
+    cfg.val_dataloader = cfg.val_cfg = cfg.val_evaluator = None
+    cfg.resume = osp.isfile(osp.join(work, 'last_checkpoint'))
+    cfg.load_from = None
+    print_log(f'study: training {name} ({"resuming" if cfg.resume else "from scratch"}) '
+              f'in {work}', logger='current')
+    runner = build_runner(cfg)
+    runner.train()
+    ckpt = osp.join(work, f'iter_{runner.iter}.pth')
+    if not osp.isfile(ckpt):
+        runner.save_checkpoint(work, f'iter_{runner.iter}.pth')
+    stages.done(f'train/{name}', dict(checkpoint=ckpt, iters=runner.iter, settings=settings))
+    return ckpt
+
+
+def _evaluate(name, cfg, ckpt, paths, stages, max_samples, frame_stride, progress):
+    info = stages.get(f'eval/{name}')
+    out = osp.join(paths['eval'], name)
+    if info is not None and info.get('checkpoint') == ckpt and \
+            info.get('frame_stride', 1) == frame_stride:
+        from ..evaluation.comparison import load_metrics
+        return load_metrics(osp.join(out, 'metrics.json'))
+    cfg = apply_knobs(copy.deepcopy(cfg))
+    res = evaluate_model(load_model(cfg, ckpt), cfg, out, method=name,
+                         max_samples=max_samples, frame_stride=frame_stride,
+                         progress=progress)
+    stages.done(f'eval/{name}', dict(checkpoint=ckpt, frame_stride=frame_stride))
+    return res
+
+
+def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
+              detectors: Sequence[str] = ('fcos3d', ), iters: Optional[int] = None,
+              variants: Sequence[str] = (), train_seed: int = 0,
+              max_eval_samples: Optional[int] = None, eval_frame_stride: int = 1,
+              ablation_cells=None, options: Optional[dict] = None,
+              figures: int = 3, workers: int = 2, progress: bool = True) -> dict:
+    """Run (or continue) the study; returns what it wrote.
+
+    Args:
+        out: Output folder.
+        preset: SynthTown preset ('tiny', 'demo', 'bench').
+        fmt: 'lyft' (held-out region) or 'ithaca365' (held-out dates).
+        seed: World seed.
+        detectors: Keys of :data:`DETECTOR_CONFIGS`.
+        iters: Training iterations (the knob ``max_iters``); default the configs'.
+        variants: Keys of :data:`TRAIN_VARIANTS`, trained and evaluated as extra rows.
+        train_seed: Seed of every training run (the same for all).
+        max_eval_samples: Evaluate and ablate on the first samples only (tests).
+        eval_frame_stride: Evaluate and ablate on every n-th test frame (all cameras).
+        ablation_cells: Cells for :func:`run_ablation` (default: the paper's grid; an
+            empty list skips the ablations).
+        options: Knobs / overrides merged into every run's config (as ``--cfg-options``),
+            e.g. ``dict(classes=['car', 'pedestrian'])``; AsyncDepth knobs act on the
+            AsyncDepth runs only.
+        figures: Number of test samples drawn as Figure 1 / S1 (0: none).
+        workers: Worker processes of the world generation.
+        progress: Progress bars.
+
+    Returns:
+        dict: ``results`` (markdown path), ``json``, ``rows``, ``ablation``, ``figures``.
+    """
+    from ..datasets.converters import create_ithaca365, create_lyft
+    from ..synthetic import generate_dataset
+    if fmt not in _PREPARED:
+        raise ValueError(f"format must be 'lyft' or 'ithaca365', got {fmt!r}")
+    unknown = [d for d in detectors if d not in DETECTOR_CONFIGS]
+    if unknown:
+        raise KeyError(f'unknown detectors {unknown}; known: {sorted(DETECTOR_CONFIGS)}')
+    unknown = [v for v in variants if v not in TRAIN_VARIANTS]
+    if unknown:
+        raise KeyError(f'unknown variants {unknown}; known: {sorted(TRAIN_VARIANTS)}')
+    paths = study_paths(out, fmt)
+    stages = _Stages(paths['markers'])
+    options = dict(options or {})
+    world = dict(preset=preset, format=fmt, seed=seed)
+    if stages.get('world') != world:
+        if stages.get('world') is not None:
+            raise ValueError(f'{out} holds a study of {stages.get("world")}, not {world}; '
+                             'use another --out')
+        # the generator resumes from WORLD.partial and renames it last: a WORLD folder is
+        # complete
+        if not (osp.isdir(paths['world']) and os.listdir(paths['world'])):
+            generate_dataset(paths['world'], preset=preset, fmt=fmt, seed=seed,
+                             workers=workers, progress=progress, preview=True)
+        stages.done('world', world)
+    if stages.get('data') is None:
+        create = create_lyft if fmt == 'lyft' else create_ithaca365
+        create(paths['world'], paths['prepared'], progress=progress)
+        stages.done('data', dict(prepared=paths['prepared']))
+
+    configs_dir = _configs_dir()
+    rows_by_detector, ablations, figure_files, gains = {}, {}, [], {}
+    for det in detectors:
+        base_cfg, ad_cfg = (osp.join(configs_dir, c.format(fmt=fmt))
+                            for c in DETECTOR_CONFIGS[det])
+        runs = [(f'{det}', base_cfg, {}), (f'{det}-asyncdepth', ad_cfg, {})]
+        runs += [(f'{det}-asyncdepth-{v}', ad_cfg, TRAIN_VARIANTS[v]) for v in variants]
+        entries, ckpts = [], {}
+        for name, config, overrides in runs:
+            cfg = _run_cfg(config, paths, fmt, iters, {**options, **overrides}, train_seed)
+            settings = dict(config=osp.basename(config), iters=iters, seed=train_seed,
+                            options={**options, **overrides})
+            ckpts[name] = _train(name, cfg, paths, stages, json.loads(json.dumps(settings)))
+            res = _evaluate(name, cfg, ckpts[name], paths, stages, max_eval_samples,
+                            eval_frame_stride, progress)
+            entries.append(([name], res))
+        rows = comparison_rows(entries)
+        rows_by_detector[det] = rows
+        gains[det] = gain_summary(rows[0], rows[1])
+        if ablation_cells is None or len(ablation_cells):
+            ablations[det] = run_ablation(
+                ad_cfg, ckpts[f'{det}-asyncdepth'], osp.join(paths['ablate'], det),
+                cfg_options=dict(options, data_root=paths['data'] + '/'), cells=ablation_cells,
+                max_samples=max_eval_samples, frame_stride=eval_frame_stride,
+                progress=progress)
+        if figures:
+            from ..visualization import study_figures
+            figure_files += study_figures(
+                base_cfg=_run_cfg(base_cfg, paths, fmt, iters, options, train_seed),
+                ad_cfg=_run_cfg(ad_cfg, paths, fmt, iters, options, train_seed),
+                base_ckpt=ckpts[det], ad_ckpt=ckpts[f'{det}-asyncdepth'],
+                out_dir=osp.join(paths['figures'], det), num=figures)
+    return _write_results(out, world, iters, train_seed, options, rows_by_detector, gains,
+                          ablations, figure_files)
+
+
+def _write_results(out, world, iters, train_seed, options, rows_by_detector, gains,
+                   ablations, figure_files):
+    md = [f'# SynthTown study: preset {world["preset"]}, {world["format"]} layout, world '
+          f'seed {world["seed"]}', '',
+          f'Training: {"config default" if iters is None else iters} iterations, seed '
+          f'{train_seed}, the same schedule for every run. Evaluation: the held-out '
+          f'{"region" if world["format"] == "lyft" else "dates"}, the paper\'s metric '
+          '(AP in %).' + (f' Options: `{options}`.' if options else ''), '']
+    for det, rows in rows_by_detector.items():
+        g = gains[det]
+        md += [f'## {det}: baseline vs +AsyncDepth (Table I / II layout)', '',
+               format_comparison(rows, ['Method']), '',
+               'Gain of AsyncDepth: ' + ', '.join(f'{k} {v:+.2f}' for k, v in g.items()), '']
+        if det in ablations:
+            md += [f'Test-time ablations: `{osp.relpath(ablations[det]["markdown"], out)}`',
+                   '', open(ablations[det]['markdown']).read().split('\n', 2)[-1], '']
+    if figure_files:
+        md += ['## Figures', ''] + [f'- `{osp.relpath(f, out)}`' for f in figure_files] + ['']
+    text = '\n'.join(md)
+    md_path, json_path = osp.join(out, 'results.md'), osp.join(out, 'results.json')
+    dump_atomic(dict(world=world, iters=iters, train_seed=train_seed, options=options,
+                     rows={d: r for d, r in rows_by_detector.items()}, gains=gains,
+                     ablation={d: a['json'] for d, a in ablations.items()},
+                     figures=figure_files), json_path)
+    atomic_write(md_path, lambda f: f.write(text.encode()))
+    return dict(results=md_path, json=json_path, rows=rows_by_detector, gains=gains,
+                ablation={d: a['markdown'] for d, a in ablations.items()},
+                figures=figure_files)
+

@@ -1,0 +1,3 @@
+from .figures import draw_depth_overlay, draw_detections, prepare_sample, study_figures
+
+__all__ = ['draw_depth_overlay', 'draw_detections', 'study_figures', 'prepare_sample']

@@ -1,0 +1,246 @@
+"""The paper's pictures, as PNG files.
+
+- Figure 1 (:func:`draw_depth_overlay`): the camera image, and the image with each past
+  traversal's depth map overlaid (valid pixels coloured by depth).
+- Figure S1 (:func:`draw_detections`): ground truth and predictions of several models,
+  in the image (projected 3D boxes) and in bird's-eye view (camera frame: x right,
+  z forward), side by side.
+
+Frames: boxes are ``CameraInstance3DBoxes`` of the drawn camera (mmdet3d: x right, y down,
+z forward, bottom centre); pixels are those of the final network input.
+"""
+import copy
+import os.path as osp
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+import torch
+from mmdet3d.registry import DATASETS
+from mmdet3d.structures import CameraInstance3DBoxes, points_cam2img
+from mmengine.config import Config
+from mmengine.dataset import pseudo_collate
+
+from ..utils import atomic_write
+
+__all__ = ['draw_depth_overlay', 'draw_detections', 'study_figures', 'prepare_sample']
+
+_EDGES = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5),
+          (2, 6), (3, 7)]
+_FOOTPRINT = [0, 1, 5, 4]          # corners at y0 (mmdet3d's corner order), around the box
+_COLORS = ['tab:orange', 'tab:blue', 'tab:purple', 'tab:red']
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _save(fig, path):
+    plt = _plt()
+    atomic_write(path, lambda f: fig.savefig(f, format='png', dpi=110, bbox_inches='tight'))
+    plt.close(fig)
+    return path
+
+
+def draw_depth_overlay(img: np.ndarray, depth: np.ndarray, mask: np.ndarray, path: str,
+                       max_depth: float = 60.0, title: str = '') -> str:
+    """Figure 1: the image, then the image with each real traversal's depth overlaid.
+
+    Args:
+        img: (H, W, 3) uint8 RGB.
+        depth: (T, H', W') metres, -1 empty (H' >= H, W' >= W: padding is cut off).
+        mask: (T,) bool, real traversals.
+        path: PNG to write.
+        max_depth: Top of the colour scale in metres.
+        title: Figure title.
+
+    Returns:
+        str: ``path``.
+    """
+    plt = _plt()
+    h, w = img.shape[:2]
+    real = [t for t in range(len(depth)) if mask[t]]
+    n = 1 + max(len(real), 1)
+    cols = min(n, 3)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols * w / max(h, 1) * 0.8 + 0.5,
+                                                  2.9 * rows), squeeze=False)
+    for ax in axes.ravel():
+        ax.axis('off')
+    axes[0, 0].imshow(img)
+    axes[0, 0].set_title('camera image', fontsize=9)
+    sc = None
+    for k, t in enumerate(real or [None]):
+        ax = axes.ravel()[k + 1]
+        ax.imshow((img * 0.45).astype(np.uint8))
+        if t is None:
+            ax.set_title('no past traversal', fontsize=9)
+            continue
+        d = depth[t, :h, :w]
+        v, u = np.nonzero(d > 0)
+        sc = ax.scatter(u, v, c=d[v, u], s=1.5, cmap='turbo', vmin=0, vmax=max_depth,
+                        marker='s', linewidths=0)
+        ax.set_title(f'traversal {t + 1}: {len(u)} px', fontsize=9)
+    if sc is not None:
+        fig.colorbar(sc, ax=axes.ravel().tolist(), shrink=0.7, label='depth (m)')
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def _as_boxes(boxes) -> CameraInstance3DBoxes:
+    if isinstance(boxes, CameraInstance3DBoxes):
+        return boxes
+    return CameraInstance3DBoxes(torch.as_tensor(np.asarray(boxes, np.float32).reshape(-1, 7)))
+
+
+def _draw_image_boxes(ax, boxes, cam2img, hw, color, lw):
+    if len(boxes) == 0:
+        return
+    corners = boxes.corners.numpy()                              # (N, 8, 3) camera frame
+    for c in corners:
+        if np.any(c[:, 2] < 0.5):
+            continue
+        uv = points_cam2img(torch.as_tensor(c, dtype=torch.float64),
+                            torch.as_tensor(cam2img, dtype=torch.float64)).numpy()
+        for i, j in _EDGES:
+            ax.plot(uv[[i, j], 0], uv[[i, j], 1], color=color, lw=lw)
+    ax.set_xlim(0, hw[1])
+    ax.set_ylim(hw[0], 0)
+
+
+def _draw_bev_boxes(ax, boxes, color, lw, label=None):
+    for k, c in enumerate(boxes.corners.numpy()):
+        fp = c[_FOOTPRINT][:, [0, 2]]
+        fp = np.vstack([fp, fp[:1]])
+        ax.plot(fp[:, 0], fp[:, 1], color=color, lw=lw, label=label if k == 0 else None)
+
+
+def draw_detections(img: np.ndarray, cam2img: np.ndarray, gt_boxes,
+                    preds: Dict[str, Tuple[object, np.ndarray]], path: str,
+                    score_thr: float = 0.3, bev_extent: Tuple[float, float] = (30.0, 60.0),
+                    title: str = '') -> str:
+    """Figure S1: ground truth (green) and each model's predictions, image and BEV.
+
+    Args:
+        img: (H, W, 3) uint8 RGB.
+        cam2img: (3, 3) or (4, 4) intrinsics of ``img``.
+        gt_boxes: CameraInstance3DBoxes or (N, 7) camera-frame boxes.
+        preds: model name -> (boxes, scores (M,)); drawn where score >= ``score_thr``.
+        path: PNG to write.
+        score_thr: Score threshold of the drawn predictions.
+        bev_extent: (half width, depth) of the BEV panels in metres.
+        title: Figure title.
+
+    Returns:
+        str: ``path``.
+    """
+    plt = _plt()
+    gt = _as_boxes(gt_boxes)
+    h, w = img.shape[:2]
+    n = max(len(preds), 1)
+    fig, axes = plt.subplots(2, n, figsize=(4.2 * n, 7.6), squeeze=False,
+                             gridspec_kw=dict(height_ratios=[h / w * 4.2, 4.2]))
+    for col, (name, (boxes, scores)) in enumerate(preds.items()):
+        keep = np.asarray(scores) >= score_thr
+        pb = _as_boxes(boxes)[torch.as_tensor(keep)]
+        color = _COLORS[col % len(_COLORS)]
+        ax = axes[0, col]
+        ax.imshow(img)
+        ax.axis('off')
+        _draw_image_boxes(ax, gt, cam2img, (h, w), 'lime', 1.0)
+        _draw_image_boxes(ax, pb, cam2img, (h, w), color, 1.0)
+        ax.set_title(f'{name}: {int(keep.sum())} boxes (score >= {score_thr:g})', fontsize=9)
+        ax = axes[1, col]
+        _draw_bev_boxes(ax, gt, 'green', 1.2, 'ground truth')
+        _draw_bev_boxes(ax, pb, color, 1.2, name)
+        ax.plot([0], [0], marker='^', color='k', ms=6)
+        for r in (30, 50):
+            ax.add_patch(plt.Circle((0, 0), r, fill=False, ls=':', color='grey', lw=0.7))
+        ax.set(xlim=(-bev_extent[0], bev_extent[0]), ylim=(0, bev_extent[1]),
+               xlabel='x (m, right)', ylabel='z (m, forward)', aspect='equal')
+        ax.legend(loc='upper right', fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def prepare_sample(cfg: Config, index: int) -> dict:
+    """One sample of the config's test dataset through its pipeline, ready to draw.
+
+    Returns:
+        dict: ``batch`` (a one-sample batch for ``model.test_step``), ``img`` (H, W, 3)
+        uint8 RGB, ``cam2img`` (4, 4), ``gt`` (CameraInstance3DBoxes of this camera),
+        ``past_depth`` (T, H, W) / ``past_mask`` (T,) when the pipeline renders them,
+        ``sample_idx``, ``img_path``.
+    """
+    ds_cfg = copy.deepcopy(cfg.test_dataloader.dataset)
+    dataset = DATASETS.build(ds_cfg)
+    if not 0 <= index < len(dataset):
+        raise IndexError(f'sample {index} of a test set of {len(dataset)}')
+    item = dataset[index]
+    info = dataset.get_data_info(index)
+    ds = item['data_samples']
+    img = item['inputs']['img'].numpy().transpose(1, 2, 0)[..., ::-1].copy()   # BGR -> RGB
+    ann = info.get('eval_ann_info') or {}
+    gt = ann.get('gt_bboxes_3d')
+    gt = gt if gt is not None else CameraInstance3DBoxes(torch.zeros(0, 7))
+    out = dict(batch=pseudo_collate([item]), img=img.astype(np.uint8),
+               cam2img=np.asarray(ds.metainfo['cam2img'], np.float64), gt=gt,
+               sample_idx=ds.metainfo.get('sample_idx'), img_path=ds.metainfo.get('img_path'))
+    if 'past_depth' in item['inputs']:
+        out['past_depth'] = item['inputs']['past_depth'].numpy()
+        out['past_mask'] = item['inputs']['past_mask'].numpy()
+    return out
+
+
+def _pick_samples(cfg: Config, num: int) -> List[int]:
+    """Test samples with the most ground truth at 30-50 m, spread over the set."""
+    dataset = DATASETS.build(copy.deepcopy(cfg.test_dataloader.dataset))
+    n = len(dataset)
+    scored = []
+    for i in np.linspace(0, n - 1, min(n, 60)).astype(int):
+        gt = (dataset.get_data_info(int(i)).get('eval_ann_info') or {}).get('gt_bboxes_3d')
+        if gt is None or len(gt) == 0:
+            continue
+        z = gt.tensor[:, 2].numpy()
+        scored.append((int(((z >= 30) & (z < 50)).sum()) * 10 + len(z), int(i)))
+    scored.sort(reverse=True)
+    return sorted(i for _, i in scored[:num]) or [0]
+
+
+def study_figures(base_cfg: Config, ad_cfg: Config, base_ckpt: str, ad_ckpt: str,
+                  out_dir: str, num: int = 3,
+                  indices: Optional[Sequence[int]] = None) -> List[str]:
+    """Figure 1 and Figure S1 for ``num`` test samples of a baseline / AsyncDepth pair.
+
+    Returns:
+        list[str]: The written PNGs.
+    """
+    from ..apis.evaluate import load_model
+    from ..apis.knobs import apply_knobs
+    base_cfg, ad_cfg = (apply_knobs(copy.deepcopy(c)) for c in (base_cfg, ad_cfg))
+    models = dict(baseline=load_model(base_cfg, base_ckpt),
+                  AsyncDepth=load_model(ad_cfg, ad_ckpt))
+    files = []
+    for i in (indices if indices is not None else _pick_samples(ad_cfg, num)):
+        ad = prepare_sample(ad_cfg, int(i))
+        base = prepare_sample(base_cfg, int(i))
+        name = f'sample{int(i):05d}'
+        what = f'sample {ad["sample_idx"]}, {osp.basename(str(ad["img_path"]))}'
+        files.append(draw_depth_overlay(ad['img'], ad['past_depth'], ad['past_mask'],
+                                        osp.join(out_dir, f'{name}_fig1_depth.png'),
+                                        title=f'Past-traversal depth maps ({what})'))
+        preds = {}
+        for label, (model, s) in dict(baseline=(models['baseline'], base),
+                                      AsyncDepth=(models['AsyncDepth'], ad)).items():
+            with torch.no_grad():
+                res = model.test_step(s['batch'])[0].pred_instances_3d
+            preds[label] = (res.bboxes_3d.tensor.cpu()[:, :7].numpy(),
+                            res.scores_3d.cpu().numpy())
+        files.append(draw_detections(ad['img'], ad['cam2img'], ad['gt'], preds,
+                                     osp.join(out_dir, f'{name}_figS1_detections.png'),
+                                     title=f'Detections ({what})'))
+    return files

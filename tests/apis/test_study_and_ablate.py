@@ -1,0 +1,103 @@
+"""tools/study.py end to end on SynthTown tiny (a few iterations), its resumption after a
+failure, and the ablation cells of tools/ablate.py."""
+import json
+import os
+import os.path as osp
+
+import pytest
+from conftest import REPO, run_python
+from mmcv.transforms import Compose
+from mmengine.config import Config
+from mmengine.registry import init_default_scope
+
+from asyncdepth_plugin.apis import ablate, study
+from asyncdepth_plugin.apis.ablate import AblationCell, _cell_cfg, default_cells
+
+ASYNCDEPTH = osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_r18-scratch_fpn_head-'
+                      'gn_1xb4-3000it_synthtown-lyft-mono3d.py')
+CELLS = [AblationCell('traversals', num_traversals=0), AblationCell('traversals', 5),
+         AblationCell('noise', sigma_t=0.0, sigma_r=0.0),
+         AblationCell('noise', sigma_t=0.2, sigma_r=1.0)]
+
+
+def test_default_grid_is_the_papers():
+    cells = default_cells()
+    assert [c.num_traversals for c in cells if c.table == 'traversals'] == [0, 1, 2, 5]
+    noise = {(c.sigma_t, c.sigma_r) for c in cells if c.table == 'noise'}
+    assert noise == {(t, r) for t in (0.0, 0.1, 0.2) for r in (0.0, 0.1, 1.0)}
+    # the clean noise cell is the N_max = 5 cell: evaluated once
+    assert len({c.key(5) for c in cells}) == 12
+
+
+def test_cell_settings_reach_the_test_pipeline():
+    init_default_scope('mmdet3d')
+    cfg = Config.fromfile(ASYNCDEPTH)
+    for cell, n, noise in ((AblationCell('traversals', num_traversals=2), 2, (0.0, 0.0)),
+                           (AblationCell('noise', sigma_t=0.1, sigma_r=1.0), 5, (0.1, 1.0))):
+        steps = {type(t).__name__: t for t in
+                 Compose(_cell_cfg(cfg, cell, seed=3).test_dataloader.dataset.pipeline
+                         ).transforms}
+        assert steps['LoadPastTraversals'].num_traversals == n
+        assert steps['LoadPastTraversals'].select == 'first'
+        noise_step = steps['PastTraversalNoise']
+        assert (noise_step.sigma_t, noise_step.sigma_r, noise_step.seed) == (*noise, 3)
+
+
+def test_study_end_to_end_and_resumes(tmp_path, monkeypatch):
+    out = str(tmp_path / 'study')
+    calls = []
+    real_eval = study.evaluate_model
+
+    def failing_once(*args, **kwargs):
+        calls.append(kwargs.get('method'))
+        if len(calls) == 1:
+            raise RuntimeError('injected failure after the first training')
+        return real_eval(*args, **kwargs)
+
+    monkeypatch.setattr(study, 'evaluate_model', failing_once)
+    kw = dict(preset='tiny', fmt='lyft', seed=0, iters=2, max_eval_samples=12,
+              ablation_cells=CELLS, figures=1, workers=1, progress=False)
+    with pytest.raises(RuntimeError, match='injected'):
+        study.run_study(out, **kw)
+    ckpt = osp.join(out, 'train', 'fcos3d', 'iter_2.pth')
+    assert osp.isfile(ckpt)
+    mtime = os.stat(ckpt).st_mtime_ns
+    assert not osp.exists(osp.join(out, 'results.md'))
+
+    res = study.run_study(out, **kw)
+    assert os.stat(ckpt).st_mtime_ns == mtime               # not trained again
+    assert calls == ['fcos3d', 'fcos3d', 'fcos3d-asyncdepth']
+    rows = res['rows']['fcos3d']
+    assert [r['labels'] for r in rows] == [['fcos3d'], ['fcos3d-asyncdepth']]
+    for r in rows:
+        assert 0.0 <= r['mAP'] <= 1.0 and 0.0 <= r['DS'] <= 1.0
+    saved = json.load(open(res['json']))
+    assert set(saved['gains']['fcos3d']) >= {'mAP', 'mAP_0-30', 'mAP_30-50', 'DS'}
+    text = open(res['results']).read()
+    assert 'N_max = 0' in text and '0.2 m' in text and 'fcos3d-asyncdepth' in text
+    assert len(res['figures']) == 2 and all(osp.getsize(f) > 10000 for f in res['figures'])
+
+    # the ablation keeps finished cells: remove one, and only that one is evaluated again
+    cells = sorted(os.listdir(osp.join(out, 'ablate', 'fcos3d', 'cells')))
+    assert len(cells) == 3                                   # clean cell evaluated once
+    os.remove(osp.join(out, 'ablate', 'fcos3d', 'cells', cells[0]))
+    again = []
+    real_ablate_eval = ablate.evaluate_model
+    monkeypatch.setattr(ablate, 'evaluate_model',
+                        lambda *a, **k: again.append(k['method']) or real_ablate_eval(*a, **k))
+    study.run_study(out, **kw)
+    assert again == [cells[0][:-len('.json')]]
+    with pytest.raises(ValueError, match='another --out'):
+        study.run_study(out, **dict(kw, seed=1))
+
+    # tools/visualize.py on the study's checkpoints: Figure 1 and Figure S1
+    base_cfg = ASYNCDEPTH.replace('asyncdepth/fcos3d-asyncdepth_', 'fcos3d/fcos3d_')
+    figs = str(tmp_path / 'figs')
+    proc = run_python(['tools/visualize.py', ASYNCDEPTH, '--checkpoint',
+                       osp.join(out, 'train', 'fcos3d-asyncdepth', 'iter_2.pth'),
+                       '--baseline-config', base_cfg, '--baseline-checkpoint', ckpt,
+                       '--index', '3', '--out', figs, '--cfg-options',
+                       f'data_root={out}/data/'], timeout=600)
+    assert sorted(os.listdir(figs)) == ['sample00003_fig1_depth.png',
+                                        'sample00003_figS1_detections.png']
+    assert 'written' in proc.stdout

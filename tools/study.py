@@ -1,0 +1,59 @@
+"""The SynthTown study, from nothing to docs-ready tables (resumable at any stage).
+
+    python tools/study.py --preset demo --format lyft --seed 0 --out DIR
+        [--detectors fcos3d] [--iters N] [--variants down-avg sync-depth ...]
+        [--train-seed S] [--figures 3] [--eval-frame-stride K] [--no-ablation]
+        [--cfg-options KNOB=VALUE ...]
+
+Generates SynthTown, prepares it, trains the baseline and AsyncDepth (and each named
+variant) with the same schedule and seed, evaluates them on the held-out split, runs the
+test-time ablations, draws Figure 1 / S1, and writes DIR/results.md and DIR/results.json.
+Run it again after a kill: finished stages are skipped, trainings resume.
+"""
+import argparse
+
+from mmengine.config import DictAction
+
+import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)
+from asyncdepth_plugin.apis.study import DETECTOR_CONFIGS, TRAIN_VARIANTS, run_study
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    p.add_argument('--preset', default='demo', help='SynthTown preset: tiny, demo, bench')
+    p.add_argument('--format', default='lyft', choices=['lyft', 'ithaca365'])
+    p.add_argument('--seed', type=int, default=0, help='world seed')
+    p.add_argument('--out', required=True, help='output folder')
+    p.add_argument('--detectors', nargs='+', default=['fcos3d'], choices=sorted(DETECTOR_CONFIGS))
+    p.add_argument('--iters', type=int, help='training iterations (default: the configs\')')
+    p.add_argument('--variants', nargs='*', default=[], choices=sorted(TRAIN_VARIANTS),
+                   help='train-time variants of AsyncDepth, as extra rows')
+    p.add_argument('--train-seed', type=int, default=0)
+    p.add_argument('--figures', type=int, default=3, help='test samples drawn (0: none)')
+    p.add_argument('--max-eval-samples', type=int, help='evaluate the first N samples only')
+    p.add_argument('--eval-frame-stride', type=int, default=1,
+                   help='evaluate every N-th test frame (all its cameras)')
+    p.add_argument('--no-ablation', action='store_true', help='skip the test-time ablations')
+    p.add_argument('--workers', type=int, default=2, help='world generation processes')
+    p.add_argument('--cfg-options', nargs='+', action=DictAction, default={},
+                   help='knobs for every run, e.g. classes="[car,pedestrian]"')
+    return p.parse_args(argv)
+
+
+def main(argv=None):
+    a = parse_args(argv)
+    res = run_study(a.out, preset=a.preset, fmt=a.format, seed=a.seed, detectors=a.detectors,
+                    iters=a.iters, variants=a.variants, train_seed=a.train_seed,
+                    max_eval_samples=a.max_eval_samples,
+                    eval_frame_stride=a.eval_frame_stride,
+                    ablation_cells=[] if a.no_ablation else None, options=a.cfg_options,
+                    figures=a.figures,
+                    workers=a.workers)
+    print(open(res['results']).read())
+    print('written:')
+    for path in [res['results'], res['json']] + list(res['ablation'].values()) + res['figures']:
+        print('  ' + path)
+
+
+if __name__ == '__main__':
+    main()
