@@ -1,42 +1,53 @@
-"""The README's main job on the embedded default: FCOS3D + AsyncDepth on SynthTown.
+"""The README's main job: does AsyncDepth help? Baseline vs +AsyncDepth FCOS3D on SynthTown.
 
-1. Generates SynthTown (preset tiny, Lyft layout, seed 0) with preview pictures, in
-   ``WORK/data/synthtown-lyft``;
-2. prepares it (``tools/create_data.py lyft``): info files, past-traversal index and
-   traversal store in ``WORK/data/lyft-resplit``;
-3. trains ``configs/asyncdepth/fcos3d-asyncdepth_r18_..._synthtown-lyft-mono3d.py`` for 40
-   iterations with the real Runner and evaluates it with the paper's metric (tables, JSON
-   and precision-recall curves under ``WORK/<timestamp>/asyncdepth_eval``).
+1. generates SynthTown (preset demo, Lyft layout, seed 0; previews in
+   ``WORK/data/synthtown-lyft/preview``) and prepares it like real Lyft;
+2. trains the baseline FCOS3D and FCOS3D + AsyncDepth (the compact depth branch) with the
+   same schedule and seed, from random init (``tools/study.py`` with the settings below);
+3. evaluates both on the held-out region with the paper's metric, prints them side by
+   side, and draws Figure 1 / S1 for a few test samples.
 
-    python tools/demo.py [--work-dir WORK] [extra tools/train.py flags]
+Every stage is resumable: run it again after a kill and it continues.
+
+    python tools/demo.py [--work-dir WORK] [--iters N] [--seed S] [--train-seed S]
 """
-import json
+import argparse
 import os.path as osp
-import sys
+import time
 
-import asyncdepth_plugin  # noqa: F401
-from asyncdepth_plugin.apis import train_main
-from asyncdepth_plugin.datasets.converters import create_lyft
-from asyncdepth_plugin.synthetic import generate_dataset
+import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)
+from asyncdepth_plugin.apis.study import run_study, study_paths
 
-CONFIG = osp.join(osp.dirname(osp.abspath(__file__)), '..', 'configs', 'asyncdepth',
-                  'fcos3d-asyncdepth_r18_fpn_head-gn_1xb2-40it_synthtown-lyft-mono3d.py')
+# CPU-sized: cars and pedestrians (the rare Lyft classes have a handful of test boxes), the
+# compact depth branch (one CNN on per-pixel traversal statistics: +38 % step time instead
+# of +125 % for one ResNet per traversal), every 4th test frame.
+DEMO = dict(preset='demo', fmt='lyft', iters=800, variants=(), eval_frame_stride=4,
+            ablation_cells=[], figures=2,
+            options=dict(classes=['car', 'pedestrian'], depth_featurizer_type='compact'))
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    p.add_argument('--work-dir', default='work_dirs/demo')
+    p.add_argument('--iters', type=int, default=DEMO['iters'])
+    p.add_argument('--seed', type=int, default=0, help='world seed')
+    p.add_argument('--train-seed', type=int, default=0)
+    return p.parse_args(argv)
+
+
+def main(argv=None):
+    a = parse_args(argv)
+    start = time.time()
+    kw = dict(DEMO, iters=a.iters)
+    res = run_study(a.work_dir, seed=a.seed, train_seed=a.train_seed, **kw)
+    paths = study_paths(a.work_dir, 'lyft')
+    print(open(res['results']).read())
+    print(f'demo finished in {(time.time() - start) / 60:.1f} min. Written:')
+    for p in [res['results'], res['json'], osp.join(paths['world'], 'preview'),
+              osp.join(paths['eval'], 'fcos3d', 'metrics.md'),
+              osp.join(paths['eval'], 'fcos3d-asyncdepth', 'metrics.md')] + res['figures']:
+        print('  ' + p)
+
 
 if __name__ == '__main__':
-    argv = sys.argv[1:]
-    if '--work-dir' not in argv:
-        argv += ['--work-dir', 'work_dirs/demo']
-    work_dir = argv[argv.index('--work-dir') + 1]
-    data = osp.join(work_dir, 'data')
-    world = osp.join(data, 'synthtown-lyft')
-    summary = generate_dataset(world, preset='tiny', fmt='lyft', seed=0, overwrite=True,
-                               preview=True)
-    print('SynthTown:', json.dumps(summary))
-    print(f'SynthTown previews: {osp.join(world, "preview")}/*.png')
-    prep = create_lyft(world, osp.join(data, 'lyft-resplit'))
-    print('create_data:', json.dumps(dict(splits=prep['splits'], storage=prep['storage'])))
-    test_infos = osp.join(data, 'lyft-resplit', 'lyft_infos_test.pkl')
-    train_main([osp.normpath(CONFIG)] + argv + [
-        '--cfg-options', f'train_dataloader.dataset.data_root={data}/',
-        f'val_dataloader.dataset.data_root={data}/', f'test_dataloader.dataset.data_root={data}/',
-        f'val_evaluator.ann_file={test_infos}', f'test_evaluator.ann_file={test_infos}'])
+    main()

@@ -24,8 +24,11 @@ from typing import Dict, Optional, Sequence
 from mmengine.config import Config
 from mmengine.logging import print_log
 
-from ..evaluation.comparison import comparison_rows, format_comparison, gain_summary
+from ..datasets.converters import create_ithaca365, create_lyft
+from ..evaluation.comparison import comparison_rows, format_comparison, gain_summary, load_metrics
+from ..synthetic import generate_dataset
 from ..utils import atomic_write, dump_atomic
+from ..visualization import study_figures
 from .ablate import run_ablation
 from .evaluate import evaluate_model, load_model
 from .knobs import apply_knobs
@@ -130,15 +133,14 @@ def _train(name, cfg, paths, stages, settings):
 def _evaluate(name, cfg, ckpt, paths, stages, max_samples, frame_stride, progress):
     info = stages.get(f'eval/{name}')
     out = osp.join(paths['eval'], name)
-    if info is not None and info.get('checkpoint') == ckpt and \
-            info.get('frame_stride', 1) == frame_stride:
-        from ..evaluation.comparison import load_metrics
+    subset = dict(max_samples=max_samples, frame_stride=frame_stride)
+    if info is not None and info.get('checkpoint') == ckpt and info.get('subset') == subset:
         return load_metrics(osp.join(out, 'metrics.json'))
     cfg = apply_knobs(copy.deepcopy(cfg))
     res = evaluate_model(load_model(cfg, ckpt), cfg, out, method=name,
                          max_samples=max_samples, frame_stride=frame_stride,
                          progress=progress)
-    stages.done(f'eval/{name}', dict(checkpoint=ckpt, frame_stride=frame_stride))
+    stages.done(f'eval/{name}', dict(checkpoint=ckpt, subset=subset))
     return res
 
 
@@ -173,8 +175,6 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
     Returns:
         dict: ``results`` (markdown path), ``json``, ``rows``, ``ablation``, ``figures``.
     """
-    from ..datasets.converters import create_ithaca365, create_lyft
-    from ..synthetic import generate_dataset
     if fmt not in _PREPARED:
         raise ValueError(f"format must be 'lyft' or 'ithaca365', got {fmt!r}")
     unknown = [d for d in detectors if d not in DETECTOR_CONFIGS]
@@ -228,7 +228,6 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                 max_samples=max_eval_samples, frame_stride=eval_frame_stride,
                 progress=progress)
         if figures:
-            from ..visualization import study_figures
             figure_files += study_figures(
                 base_cfg=_run_cfg(base_cfg, paths, fmt, iters, options, train_seed),
                 ad_cfg=_run_cfg(ad_cfg, paths, fmt, iters, options, train_seed),
