@@ -18,7 +18,12 @@ from mmengine.config import Config, DictAction
 import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)
 from asyncdepth_plugin.apis.evaluate import load_model
 from asyncdepth_plugin.apis.knobs import apply_knobs
-from asyncdepth_plugin.visualization import draw_depth_overlay, draw_detections, prepare_sample
+from asyncdepth_plugin.visualization import (
+    build_test_dataset,
+    draw_depth_overlay,
+    draw_detections,
+    prepare_sample,
+)
 
 
 def parse_args(argv=None):
@@ -53,8 +58,9 @@ def main(argv=None):
         models['AsyncDepth'] = (cfg, a.checkpoint)
     loaded = {k: (c, load_model(c, ck)) for k, (c, ck) in models.items()}
     files = []
+    datasets = {id(c): build_test_dataset(c) for c, _ in [(cfg, None)] + list(loaded.values())}
     for i in a.index:
-        s = prepare_sample(cfg, i)
+        s = prepare_sample(cfg, i, datasets[id(cfg)])
         what = f'sample {s["sample_idx"]}, {osp.basename(str(s["img_path"]))}'
         if 'past_depth' not in s:
             raise SystemExit(f'{a.config}: its test pipeline renders no past_depth')
@@ -65,7 +71,7 @@ def main(argv=None):
             continue
         preds = {}
         for name, (c, model) in loaded.items():
-            batch = s['batch'] if c is cfg else prepare_sample(c, i)['batch']
+            batch = s['batch'] if c is cfg else prepare_sample(c, i, datasets[id(c)])['batch']
             with torch.no_grad():
                 res = model.test_step(batch)[0].pred_instances_3d
             preds[name] = (res.bboxes_3d.tensor.cpu()[:, :7].numpy(), res.scores_3d.cpu().numpy())

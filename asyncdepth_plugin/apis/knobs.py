@@ -21,6 +21,7 @@ __all__ = ['KNOBS', 'apply_knobs', 'iter_pipelines', 'find_transforms']
 
 KNOBS = {
     'data_root': 'data_root of every dataloader; the evaluators follow their dataset',
+    'raw_prefix': 'folder of the raw dataset below data_root (images and LiDAR files)',
     'train_ann_file': 'info file of the training dataset (relative to data_root)',
     'test_ann_file': 'info file of the val / test datasets (relative to data_root)',
     'classes': 'the detected and evaluated classes (a subset of the info files\'); the '
@@ -108,6 +109,8 @@ def _apply_data(cfg):
         for ds in _leaf_datasets(cfg.get(name)):
             if cfg.get('data_root') is not None:
                 ds['data_root'] = cfg.data_root
+            if cfg.get('raw_prefix') is not None:
+                ds['data_prefix'] = dict(pts=cfg.raw_prefix, img=cfg.raw_prefix)
             key = 'train_ann_file' if name in _TRAIN_LOADERS else 'test_ann_file'
             if cfg.get(key) is not None:
                 ds['ann_file'] = cfg[key]

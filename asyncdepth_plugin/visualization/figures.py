@@ -22,7 +22,8 @@ from mmengine.dataset import pseudo_collate
 
 from ..utils import atomic_write
 
-__all__ = ['draw_depth_overlay', 'draw_detections', 'study_figures', 'prepare_sample']
+__all__ = ['draw_depth_overlay', 'draw_detections', 'study_figures', 'prepare_sample',
+           'build_test_dataset']
 
 _EDGES = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5),
           (2, 6), (3, 7)]
@@ -167,8 +168,18 @@ def draw_detections(img: np.ndarray, cam2img: np.ndarray, gt_boxes,
     return _save(fig, path)
 
 
-def prepare_sample(cfg: Config, index: int) -> dict:
+def build_test_dataset(cfg: Config):
+    """The config's test dataset (knobs applied by the caller)."""
+    return DATASETS.build(copy.deepcopy(cfg.test_dataloader.dataset))
+
+
+def prepare_sample(cfg: Config, index: int, dataset=None) -> dict:
     """One sample of the config's test dataset through its pipeline, ready to draw.
+
+    Args:
+        cfg: The config (knobs applied).
+        index: Sample index in the test dataset.
+        dataset: That dataset, when already built (:func:`build_test_dataset`).
 
     Returns:
         dict: ``batch`` (a one-sample batch for ``model.test_step``), ``img`` (H, W, 3)
@@ -176,8 +187,7 @@ def prepare_sample(cfg: Config, index: int) -> dict:
         ``past_depth`` (T, H, W) / ``past_mask`` (T,) when the pipeline renders them,
         ``sample_idx``, ``img_path``.
     """
-    ds_cfg = copy.deepcopy(cfg.test_dataloader.dataset)
-    dataset = DATASETS.build(ds_cfg)
+    dataset = build_test_dataset(cfg) if dataset is None else dataset
     if not 0 <= index < len(dataset):
         raise IndexError(f'sample {index} of a test set of {len(dataset)}')
     item = dataset[index]
@@ -196,9 +206,8 @@ def prepare_sample(cfg: Config, index: int) -> dict:
     return out
 
 
-def _pick_samples(cfg: Config, num: int) -> List[int]:
+def _pick_samples(dataset, num: int) -> List[int]:
     """Test samples with the most ground truth at 30-50 m, spread over the set."""
-    dataset = DATASETS.build(copy.deepcopy(cfg.test_dataloader.dataset))
     n = len(dataset)
     scored = []
     for i in np.linspace(0, n - 1, min(n, 60)).astype(int):
@@ -225,9 +234,10 @@ def study_figures(base_cfg: Config, ad_cfg: Config, base_ckpt: str, ad_ckpt: str
     models = dict(baseline=load_model(base_cfg, base_ckpt),
                   AsyncDepth=load_model(ad_cfg, ad_ckpt))
     files = []
-    for i in (indices if indices is not None else _pick_samples(ad_cfg, num)):
-        ad = prepare_sample(ad_cfg, int(i))
-        base = prepare_sample(base_cfg, int(i))
+    ad_set, base_set = build_test_dataset(ad_cfg), build_test_dataset(base_cfg)
+    for i in (indices if indices is not None else _pick_samples(ad_set, num)):
+        ad = prepare_sample(ad_cfg, int(i), ad_set)
+        base = prepare_sample(base_cfg, int(i), base_set)
         name = f'sample{int(i):05d}'
         what = f'sample {ad["sample_idx"]}, {osp.basename(str(ad["img_path"]))}'
         files.append(draw_depth_overlay(ad['img'], ad['past_depth'], ad['past_mask'],

@@ -1,7 +1,4 @@
 # Baseline: FCOS3D at the paper's settings (stage 1) on lyft-resplit (no past traversals).
 _base_ = ['../_base_/models/fcos3d_r101-caffe-dcn.py', '../_base_/datasets/lyft-resplit-mono3d.py',
           '../_base_/schedules/sgd_20e.py']
-custom_imports = dict(imports=['asyncdepth_plugin'], allow_failed_imports=False)
-runner_type = 'AsyncDepthRunner'
-
 model = dict(bbox_head=dict(num_classes={{_base_.num_classes}}))

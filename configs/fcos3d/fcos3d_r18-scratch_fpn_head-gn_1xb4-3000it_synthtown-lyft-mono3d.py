@@ -3,7 +3,4 @@
 _base_ = ['../_base_/models/fcos3d_r18_scratch.py',
           '../_base_/datasets/synthtown-lyft-mono3d.py',
           '../_base_/schedules/adamw_iters.py']
-custom_imports = dict(imports=['asyncdepth_plugin'], allow_failed_imports=False)
-runner_type = 'AsyncDepthRunner'
-
 model = dict(bbox_head=dict(num_classes={{_base_.num_classes}}))

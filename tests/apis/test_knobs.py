@@ -52,13 +52,13 @@ def test_num_traversals_train_and_test_including_zero():
 
 def test_data_root_and_info_files_reach_datasets_and_evaluators(prepared_lyft, tmp_path):
     raw, out, _ = prepared_lyft
-    # the study's layout: DATA/synthtown-lyft/v1.01-train and DATA/lyft-resplit/*.pkl
+    # another layout than the configs': DATA/world/v1.01-train and DATA/prepared/*.pkl
     data = tmp_path / 'data'
     data.mkdir()
-    (data / 'synthtown-lyft').symlink_to(raw)
+    (data / 'world').symlink_to(raw)
     (data / 'prepared').symlink_to(out)
     cfg = load(ASYNCDEPTH, f'data_root={data}/', 'train_ann_file=prepared/lyft_infos_train.pkl',
-               'test_ann_file=prepared/lyft_infos_test.pkl')
+               'test_ann_file=prepared/lyft_infos_test.pkl', 'raw_prefix=world/v1.01-train')
     train = DATASETS.build(cfg.train_dataloader.dataset)
     test = DATASETS.build(cfg.test_dataloader.dataset)
     assert train.ann_file == osp.join(f'{data}/', 'prepared/lyft_infos_train.pkl')

@@ -11,7 +11,7 @@ raw_prefix = 'synthtown-ithaca365'
 train_ann_file = 'ithaca365/ithaca365_infos_train.pkl'
 test_ann_file = 'ithaca365/ithaca365_infos_test.pkl'
 ithaca = dict(type=dataset_type, metainfo=dict(classes=classes),
-              data_prefix=dict(pts=raw_prefix, img=raw_prefix))
+              data_prefix=dict(pts=raw_prefix, img=raw_prefix))      # knob raw_prefix
 train_dataloader = dict(dataset=dict(**ithaca, ann_file=train_ann_file))
 test_dataloader = dict(dataset=dict(**ithaca, ann_file=test_ann_file))
 val_dataloader = test_dataloader

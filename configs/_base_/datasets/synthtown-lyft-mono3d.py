@@ -3,8 +3,8 @@
 # Data: tools/make_synthetic.py --preset demo --format lyft --out data/synthtown-lyft
 #       tools/create_data.py lyft --root data/synthtown-lyft --out data/lyft-resplit
 # Knobs (asyncdepth_plugin/apis/knobs.py; --cfg-options KEY=VALUE): data_root,
-# train_ann_file, test_ann_file, num_traversals, test_num_traversals, past_noise,
-# train_past_noise, sync_depth.
+# raw_prefix, train_ann_file, test_ann_file, classes, num_traversals, test_num_traversals,
+# past_noise, train_past_noise, sync_depth.
 dataset_type = 'LyftResplitDataset'
 classes = ('car', 'truck', 'bus', 'bicycle', 'pedestrian')
 num_classes = len(classes)

@@ -7,7 +7,7 @@
 # - the head's last conv is a plain conv (mmcv's DCNv2 backward is 65 % of a CPU step);
 # - the depth branch trains its BN too, and sees metres / 50 (raw metres, -1 to 90, are
 #   the authors' input to a pretrained, norm-frozen ResNet).
-_base_ = ['mmdet3d::_base_/models/fcos3d.py']
+_base_ = ['mmdet3d::_base_/models/fcos3d.py', './asyncdepth_branch.py']
 
 model = dict(
     data_preprocessor=dict(type='AsyncDepthDataPreprocessor', mean=[123.675, 116.28, 103.53],
@@ -22,25 +22,9 @@ model = dict(
                    dcn_on_last_conv=False),
     train_cfg=dict(code_weight=[1.0, 1.0, 0.2, 1.0, 1.0, 1.0, 1.0]))
 
-# The AsyncDepth branch (used by configs/asyncdepth/*: model = {{_base_.asyncdepth_model}}).
-# depth_featurizers holds every variant; the knob depth_featurizer_type picks one.
-depth_backbone = dict(type='mmdet.ResNet', depth=18, in_channels=1, num_stages=4,
-                      out_indices=(0, 1, 2, 3), style='pytorch', norm_eval=False,
-                      norm_cfg=dict(type='BN', requires_grad=True), init_cfg=None)
-depth_fpn = dict(type='mmdet.FPN', in_channels=[64, 128, 256, 512], out_channels=128,
-                 start_level=1, add_extra_convs='on_output', num_outs=5,
-                 relu_before_extra_convs=True)
+# The depth branch (./asyncdepth_branch.py) trained from random init: BN in train mode,
+# metres / 50 as input.
 depth_featurizers = dict(
-    learned=dict(type='DepthFeaturizer', backbone=depth_backbone, neck=depth_fpn,
-                 pool='mean', depth_encoding='scaled', depth_scale=50.0),
-    downsample_average=dict(type='DownsampleAverage', strides=(8, 16, 32, 64, 128),
-                            depth_encoding='scaled', depth_scale=50.0),
-    # beyond the paper: per-pixel traversal statistics through ONE half-width ResNet-18
-    compact=dict(type='CompactDepthFeaturizer', depth_encoding='scaled', depth_scale=50.0),
-)
-depth_featurizer_type = 'learned'
-depth_pool = 'mean'
-depth_featurizer_init = None
-asyncdepth_model = dict(type='AsyncDepthFCOSMono3D',
-                        depth_featurizer=depth_featurizers['learned'],
-                        fusion=dict(type='FusionConcat'))
+    learned=dict(backbone=dict(norm_eval=False), depth_encoding='scaled', depth_scale=50.0),
+    downsample_average=dict(depth_encoding='scaled', depth_scale=50.0))
+asyncdepth_model = dict(depth_featurizer=depth_featurizers['learned'])

@@ -1,8 +1,8 @@
 # Iteration-based AdamW for training from random init on a CPU: linear warm-up, then
 # cosine decay to the end; checkpoints every 500 iterations (a killed run resumes with
 # --resume). The knob max_iters sets the length, and the cosine follows it.
-# On mmdet3d's default runtime (hooks, logging, environment).
-_base_ = ['mmdet3d::_base_/default_runtime.py']
+# On the plugin's default runtime (mmdet3d's, the plugin imported, AsyncDepthRunner).
+_base_ = ['../default_runtime.py']
 
 max_iters = 3000
 train_cfg = dict(type='IterBasedTrainLoop', max_iters=max_iters, val_interval=max_iters)

@@ -1,8 +1,8 @@
 # The authors' FCOS3D stage 1: SGD lr 0.002 (4 GPUs x 2 samples), 500-iteration warm-up,
 # steps at epochs 10 and 15, 20 epochs. Stage 2: load_from the stage-1 run, code_weight all
 # 1, lr 0.001, 20 epochs.
-# On mmdet3d's default runtime (hooks, logging, environment).
-_base_ = ['mmdet3d::_base_/default_runtime.py']
+# On the plugin's default runtime (mmdet3d's, the plugin imported, AsyncDepthRunner).
+_base_ = ['../default_runtime.py']
 
 train_cfg = dict(type='EpochBasedTrainLoop', max_epochs=20, val_interval=5)
 val_cfg = dict(type='ValLoop')

@@ -1,0 +1,27 @@
+# The AsyncDepth depth branch at the authors' settings, as variables for the AsyncDepth
+# configs (model = {{_base_.asyncdepth_model}}): ResNet-18 (1 input channel, norm_eval as
+# the authors) + FPN 128 on each traversal's raw-metre depth map, mean over traversals,
+# concatenated per level. depth_featurizers holds every variant; the knob
+# depth_featurizer_type picks one, depth_pool and depth_featurizer_init set it up.
+# With the authors' resnet18_v1c checkpoint (a LOCAL file): depth_featurizer_init = PATH
+# (the deep-stem conv1/bn1 stay random, layers 1-4 load).
+depth_backbone = dict(type='mmdet.ResNet', depth=18, in_channels=1, num_stages=4,
+                      out_indices=(0, 1, 2, 3), style='pytorch', norm_eval=True,
+                      norm_cfg=dict(type='BN', requires_grad=True), init_cfg=None)
+depth_fpn = dict(type='mmdet.FPN', in_channels=[64, 128, 256, 512], out_channels=128,
+                 start_level=1, add_extra_convs='on_output', num_outs=5,
+                 relu_before_extra_convs=True)
+depth_featurizers = dict(
+    learned=dict(type='DepthFeaturizer', backbone=depth_backbone, neck=depth_fpn,
+                 pool='mean', depth_encoding='raw'),
+    downsample_average=dict(type='DownsampleAverage', strides=(8, 16, 32, 64, 128),
+                            depth_encoding='raw'),
+    # beyond the paper: per-pixel traversal statistics through ONE half-width ResNet-18
+    compact=dict(type='CompactDepthFeaturizer', depth_encoding='scaled', depth_scale=50.0),
+)
+depth_featurizer_type = 'learned'
+depth_pool = 'mean'
+depth_featurizer_init = None
+asyncdepth_model = dict(type='AsyncDepthFCOSMono3D',
+                        depth_featurizer=depth_featurizers['learned'],
+                        fusion=dict(type='FusionConcat'))
