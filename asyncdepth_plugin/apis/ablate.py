@@ -149,8 +149,8 @@ def run_ablation(config: str, checkpoint: str, out_dir: str,
         rows.append(dict(row, table=cell.table, cell=asdict(cell)))
     md = [f'# Test-time ablations of `{checkpoint}`', '',
           f'Config `{config}`; noise seed {seed}; '
-          f'{"all" if max_samples is None else max_samples} test samples, every '
-          f'{frame_stride}. frame.', '']
+          f'{"all" if max_samples is None else f"the first {max_samples}"} test samples, '
+          f'frame stride {frame_stride}.', '']
     for table, names, title in (('traversals', ['# traversals'], 'Table III: N_max'),
                                 ('noise', ['Trans.', 'Rot.'],
                                  'Table IV: localisation error (test time)')):

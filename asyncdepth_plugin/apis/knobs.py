@@ -150,7 +150,10 @@ def _apply_traversals(cfg):
         for t in _require(found, knob, 'PastTraversalNoise', which):
             t.update(value)
     if cfg.get('sync_depth') is not None:
-        for t in find_transforms(cfg, 'AsyncDepthRenderer'):
+        found = find_transforms(cfg, 'AsyncDepthRenderer')
+        if cfg.sync_depth:
+            _require(found, 'sync_depth', 'AsyncDepthRenderer', 'train / test')
+        for t in found:
             t['sync'] = bool(cfg.sync_depth)
 
 

@@ -117,6 +117,9 @@ def test_noise_and_sync_depth():
     # the baseline has no depth branch: noise there is an error, not a silent no-op
     with pytest.raises(KeyError, match='PastTraversalNoise'):
         load(BASELINE, 'past_noise.sigma_t=0.2')
+    with pytest.raises(KeyError, match='AsyncDepthRenderer'):
+        load(BASELINE, 'sync_depth=True')
+    assert load(BASELINE).model.type == 'FCOSMono3D'          # the defaults are no-ops there
 
 
 def test_classes_reach_datasets_and_head(lyft_data_root):
