@@ -87,6 +87,9 @@ def test_featurizer_type_and_the_widths_follow(kind, cls, width):
     assert feats[0].shape[1] == width
     with pytest.raises(KeyError, match='depth_featurizers'):
         load(ASYNCDEPTH, 'depth_featurizer_type=resnet50')
+    wrong = load(ASYNCDEPTH, f'depth_featurizer_type={kind}', 'model.bbox_head.in_channels=300')
+    with pytest.raises(ValueError, match=f'fused features have {width} channels'):
+        MODELS.build(wrong.model)
 
 
 def test_pooling_and_featurizer_init(tmp_path):
