@@ -96,7 +96,7 @@ class _Stages:
         return info
 
 
-def _run_cfg(config, paths, fmt, iters, overrides, seed):
+def _run_cfg(config, paths, iters, overrides, seed):
     cfg = Config.fromfile(config)
     cfg.merge_from_dict(dict(overrides))
     cfg.data_root = paths['data'] + '/'
@@ -209,9 +209,10 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                             for c in DETECTOR_CONFIGS[det])
         runs = [(f'{det}', base_cfg, {}), (f'{det}-asyncdepth', ad_cfg, {})]
         runs += [(f'{det}-asyncdepth-{v}', ad_cfg, TRAIN_VARIANTS[v]) for v in variants]
-        entries, ckpts = [], {}
+        entries, ckpts, cfgs = [], {}, {}
         for name, config, overrides in runs:
-            cfg = _run_cfg(config, paths, fmt, iters, {**options, **overrides}, train_seed)
+            cfg = _run_cfg(config, paths, iters, {**options, **overrides}, train_seed)
+            cfgs[name] = cfg
             settings = dict(config=osp.basename(config), iters=iters, seed=train_seed,
                             options={**options, **overrides})
             ckpts[name] = _train(name, cfg, paths, stages, json.loads(json.dumps(settings)))
@@ -229,8 +230,7 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                 progress=progress)
         if figures:
             figure_files += study_figures(
-                base_cfg=_run_cfg(base_cfg, paths, fmt, iters, options, train_seed),
-                ad_cfg=_run_cfg(ad_cfg, paths, fmt, iters, options, train_seed),
+                base_cfg=cfgs[det], ad_cfg=cfgs[f'{det}-asyncdepth'],
                 base_ckpt=ckpts[det], ad_ckpt=ckpts[f'{det}-asyncdepth'],
                 out_dir=osp.join(paths['figures'], det), num=figures)
     return _write_results(out, world, iters, train_seed, options, rows_by_detector, gains,

@@ -2,9 +2,10 @@ from .figures import (
                       build_test_dataset,
                       draw_depth_overlay,
                       draw_detections,
+                      draw_sample_figures,
                       prepare_sample,
                       study_figures,
 )
 
-__all__ = ['draw_depth_overlay', 'draw_detections', 'study_figures', 'prepare_sample',
-           'build_test_dataset']
+__all__ = ['draw_depth_overlay', 'draw_detections', 'draw_sample_figures', 'study_figures',
+           'prepare_sample', 'build_test_dataset']

@@ -22,8 +22,8 @@ from mmengine.dataset import pseudo_collate
 
 from ..utils import atomic_write
 
-__all__ = ['draw_depth_overlay', 'draw_detections', 'study_figures', 'prepare_sample',
-           'build_test_dataset']
+__all__ = ['draw_depth_overlay', 'draw_detections', 'draw_sample_figures', 'study_figures',
+           'prepare_sample', 'build_test_dataset']
 
 _EDGES = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5),
           (2, 6), (3, 7)]
@@ -220,6 +220,57 @@ def _pick_samples(dataset, num: int) -> List[int]:
     return sorted(i for _, i in scored[:num]) or [0]
 
 
+def draw_sample_figures(cfg: Config, models: Dict[str, Tuple[Config, torch.nn.Module]],
+                        out_dir: str, indices: Optional[Sequence[int]] = None, num: int = 3,
+                        score_thr: float = 0.3) -> List[str]:
+    """Figure 1 for test samples of an AsyncDepth config and, with models, Figure S1.
+
+    Args:
+        cfg: An AsyncDepth config (knobs applied) whose test pipeline renders past_depth.
+        models: name -> (its config, loaded model); each sample goes through its own
+            model's config. Empty: Figure 1 only.
+        out_dir: Where ``sample<i>_fig1_depth.png`` / ``sample<i>_figS1_detections.png``
+            go.
+        indices: Test sample indices; default ``num`` samples with far ground truth.
+        num: How many samples to pick without ``indices``.
+        score_thr: Score threshold of the drawn predictions.
+
+    Returns:
+        list[str]: The written PNGs.
+    """
+    datasets = {}
+
+    def dataset_of(c):
+        if id(c) not in datasets:
+            datasets[id(c)] = build_test_dataset(c)
+        return datasets[id(c)]
+
+    files = []
+    for i in (indices if indices is not None else _pick_samples(dataset_of(cfg), num)):
+        s = prepare_sample(cfg, int(i), dataset_of(cfg))
+        if 'past_depth' not in s:
+            raise ValueError('the config\'s test pipeline renders no past_depth: Figure 1 '
+                             'needs an AsyncDepth config')
+        name = f'sample{int(i):05d}'
+        what = f'sample {s["sample_idx"]}, {osp.basename(str(s["img_path"]))}'
+        files.append(draw_depth_overlay(s['img'], s['past_depth'], s['past_mask'],
+                                        osp.join(out_dir, f'{name}_fig1_depth.png'),
+                                        title=f'Past-traversal depth maps ({what})'))
+        if not models:
+            continue
+        preds = {}
+        for label, (c, model) in models.items():
+            batch = s['batch'] if c is cfg else prepare_sample(c, int(i), dataset_of(c))['batch']
+            with torch.no_grad():
+                res = model.test_step(batch)[0].pred_instances_3d
+            preds[label] = (res.bboxes_3d.tensor.cpu()[:, :7].numpy(),
+                            res.scores_3d.cpu().numpy())
+        files.append(draw_detections(s['img'], s['cam2img'], s['gt'], preds,
+                                     osp.join(out_dir, f'{name}_figS1_detections.png'),
+                                     score_thr=score_thr, title=f'Detections ({what})'))
+    return files
+
+
 def study_figures(base_cfg: Config, ad_cfg: Config, base_ckpt: str, ad_ckpt: str,
                   out_dir: str, num: int = 3,
                   indices: Optional[Sequence[int]] = None) -> List[str]:
@@ -231,26 +282,6 @@ def study_figures(base_cfg: Config, ad_cfg: Config, base_ckpt: str, ad_ckpt: str
     from ..apis.evaluate import load_model
     from ..apis.knobs import apply_knobs
     base_cfg, ad_cfg = (apply_knobs(copy.deepcopy(c)) for c in (base_cfg, ad_cfg))
-    models = dict(baseline=load_model(base_cfg, base_ckpt),
-                  AsyncDepth=load_model(ad_cfg, ad_ckpt))
-    files = []
-    ad_set, base_set = build_test_dataset(ad_cfg), build_test_dataset(base_cfg)
-    for i in (indices if indices is not None else _pick_samples(ad_set, num)):
-        ad = prepare_sample(ad_cfg, int(i), ad_set)
-        base = prepare_sample(base_cfg, int(i), base_set)
-        name = f'sample{int(i):05d}'
-        what = f'sample {ad["sample_idx"]}, {osp.basename(str(ad["img_path"]))}'
-        files.append(draw_depth_overlay(ad['img'], ad['past_depth'], ad['past_mask'],
-                                        osp.join(out_dir, f'{name}_fig1_depth.png'),
-                                        title=f'Past-traversal depth maps ({what})'))
-        preds = {}
-        for label, (model, s) in dict(baseline=(models['baseline'], base),
-                                      AsyncDepth=(models['AsyncDepth'], ad)).items():
-            with torch.no_grad():
-                res = model.test_step(s['batch'])[0].pred_instances_3d
-            preds[label] = (res.bboxes_3d.tensor.cpu()[:, :7].numpy(),
-                            res.scores_3d.cpu().numpy())
-        files.append(draw_detections(ad['img'], ad['cam2img'], ad['gt'], preds,
-                                     osp.join(out_dir, f'{name}_figS1_detections.png'),
-                                     title=f'Detections ({what})'))
-    return files
+    models = dict(baseline=(base_cfg, load_model(base_cfg, base_ckpt)),
+                  AsyncDepth=(ad_cfg, load_model(ad_cfg, ad_ckpt)))
+    return draw_sample_figures(ad_cfg, models, out_dir, indices=indices, num=num)
