@@ -41,6 +41,19 @@ def test_points_come_to_the_current_lidar_frame(sample):
     assert np.linalg.norm(centre) < 25.0
 
 
+def test_the_frame_cache_changes_nothing_but_the_decoding(sample):
+    t = TRANSFORMS.build(dict(type='LoadPastTraversals', num_traversals=5))
+    first = t(dict(sample))
+    frames = sum(len(tr['frames']) for tr in sample['past_traversals'])
+    assert (t.cache.hits, t.cache.misses) == (0, frames)
+    again = t(dict(sample))                     # another camera of the same frame
+    assert (t.cache.hits, t.cache.misses) == (frames, frames)
+    uncached = load(sample, num_traversals=5, cache_mb=0)
+    for a, b, c in zip(first['past_points'], again['past_points'], uncached['past_points']):
+        assert np.array_equal(a, b) and np.array_equal(a, c)
+        assert a.flags.writeable                # the moved copies, not the cached arrays
+
+
 def test_first_is_deterministic_random_draws_from_the_best(sample):
     a, b = load(sample, num_traversals=2), load(sample, num_traversals=2)
     assert all(np.array_equal(x, y) for x, y in zip(a['past_points'], b['past_points']))

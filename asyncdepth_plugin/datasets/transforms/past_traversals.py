@@ -8,7 +8,7 @@ import numpy as np
 from mmcv.transforms import BaseTransform
 from mmdet3d.registry import TRANSFORMS
 
-from ..traversals.store import read_frame
+from ..traversals.store import FrameCache
 
 __all__ = ['LoadPastTraversals', 'PastTraversalNoise']
 
@@ -42,10 +42,14 @@ class LoadPastTraversals(BaseTransform):
         select (str): 'random' or 'first'. Defaults to 'first'.
         top_k (int, optional): With 'random', draw from the best top_k only.
         fill (str): 'mask' or 'repeat'. Defaults to 'mask'.
+        cache_mb (float): Memory budget of the decoded past frames kept per process
+            (:class:`~..traversals.store.FrameCache`; 0: decode every time). The six
+            camera samples of a frame and every later epoch read the same past frames.
+            Defaults to 512.
     """
 
     def __init__(self, num_traversals: int = 5, select: str = 'first',
-                 top_k: Optional[int] = None, fill: str = 'mask'):
+                 top_k: Optional[int] = None, fill: str = 'mask', cache_mb: float = 512.0):
         if int(num_traversals) != num_traversals or num_traversals < 0:
             raise ValueError(f'num_traversals must be an integer >= 0, got {num_traversals!r}')
         num_traversals = int(num_traversals)
@@ -55,6 +59,7 @@ class LoadPastTraversals(BaseTransform):
             raise ValueError(f"fill must be 'mask' or 'repeat', got {fill!r}")
         self.num_traversals, self.select, self.top_k, self.fill = (num_traversals, select,
                                                                    top_k, fill)
+        self.cache = FrameCache(cache_mb)
 
     def _choose(self, travs):
         if self.select == 'first':
@@ -73,7 +78,7 @@ class LoadPastTraversals(BaseTransform):
         for trav in chosen:
             parts = []
             for tok in trav['frames']:
-                pts, past2global = read_frame(store, tok)
+                pts, past2global = self.cache.read(store, tok)
                 m = global2cur @ past2global
                 parts.append((pts.astype(np.float64) @ m[:3, :3].T + m[:3, 3]).astype(
                     np.float32))
@@ -96,7 +101,8 @@ class LoadPastTraversals(BaseTransform):
 
     def __repr__(self):
         return (f'{self.__class__.__name__}(num_traversals={self.num_traversals}, '
-                f'select={self.select!r}, top_k={self.top_k}, fill={self.fill!r})')
+                f'select={self.select!r}, top_k={self.top_k}, fill={self.fill!r}, '
+                f'cache_mb={self.cache.max_bytes / 2**20:g})')
 
 
 @TRANSFORMS.register_module()

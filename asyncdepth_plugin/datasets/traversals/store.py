@@ -7,7 +7,10 @@ axis as int16, delta-coded along the scan order, zigzag-mapped and byte-shuffled
 zlib-compressed. Intensity and ring are not kept: depth maps need only xyz.
 
 File layout (little endian): magic ``b'ADTS'``, version u8, 3 pad bytes, count u32,
-step f32, crc32 u32 of the payload, lidar2global 16 x f64, payload.
+step f32, crc32 u32, lidar2global 16 x f64, payload. The crc32 covers the whole file: the
+header (its crc field read as zero) and the payload, so a flipped bit in the pose or the
+step is caught like one in the points. Version 1 files (crc of the payload only) are
+refused: re-run ``tools/create_data.py``, which rewrites them.
 
 Shapes: P points.
 """
@@ -15,16 +18,18 @@ import os
 import os.path as osp
 import struct
 import zlib
+from collections import OrderedDict
 
 import numpy as np
 
 from ...utils import atomic_write
 
 __all__ = ['encode_frame', 'decode_frame', 'write_frame', 'read_frame', 'verify_frame',
-           'frame_path', 'StoreError']
+           'frame_path', 'StoreError', 'FrameCache']
 
-MAGIC, VERSION = b'ADTS', 1
+MAGIC, VERSION = b'ADTS', 2
 _HEADER = struct.Struct('<4sB3xIfI16d')
+_CRC_AT = 16                                    # byte offset of the crc32 field
 _LIMIT = 32767
 
 
@@ -64,9 +69,33 @@ def encode_frame(points, lidar2global, step=0.01, level=6):
     planes = np.stack([(z & 0xFF), (z >> 8) & 0xFF, (z >> 16) & 0xFF]).astype(np.uint8)
     payload = zlib.compress(planes.tobytes(), level)
     pose = np.asarray(lidar2global, dtype=np.float64).reshape(16)
-    header = _HEADER.pack(MAGIC, VERSION, int(keep.sum()), float(step),
-                          zlib.crc32(payload), *pose)
-    return header + payload, int((~keep).sum())
+    header = _HEADER.pack(MAGIC, VERSION, int(keep.sum()), float(step), 0, *pose)
+    data = bytearray(header + payload)
+    struct.pack_into('<I', data, _CRC_AT, _checksum(data))
+    return bytes(data), int((~keep).sum())
+
+
+def _checksum(data):
+    """crc32 of a whole file, its crc field read as zero."""
+    head = zlib.crc32(bytes(data[:_CRC_AT]) + b'\0\0\0\0')
+    return zlib.crc32(memoryview(data)[_CRC_AT + 4:], head)
+
+
+def _check(data, name):
+    """Raise StoreError naming ``name`` unless ``data`` is a sound current-version file;
+    returns the unpacked header."""
+    if len(data) < _HEADER.size:
+        raise StoreError(f'store file {name} is truncated ({len(data)} bytes)')
+    fields = _HEADER.unpack_from(data)
+    magic, version, crc = fields[0], fields[1], fields[4]
+    if magic != MAGIC:
+        raise StoreError(f'store file {name} is not a traversal-store file')
+    if version != VERSION:
+        raise StoreError(f'store file {name} has format version {version}, this code reads '
+                         f'version {VERSION}: re-run tools/create_data.py to rewrite it')
+    if _checksum(data) != crc:
+        raise StoreError(f'store file {name} is corrupt (checksum mismatch)')
+    return fields
 
 
 def decode_frame(data, name='<bytes>'):
@@ -79,14 +108,8 @@ def decode_frame(data, name='<bytes>'):
     Raises:
         StoreError: naming ``name`` if the content is truncated or corrupt.
     """
-    if len(data) < _HEADER.size:
-        raise StoreError(f'store file {name} is truncated ({len(data)} bytes)')
-    magic, version, count, step, crc, *pose = _HEADER.unpack_from(data)
-    if magic != MAGIC or version != VERSION:
-        raise StoreError(f'store file {name} is not a traversal-store file (v{VERSION})')
+    _, _, count, step, _, *pose = _check(data, name)
     payload = data[_HEADER.size:]
-    if zlib.crc32(payload) != crc:
-        raise StoreError(f'store file {name} is corrupt (checksum mismatch)')
     planes = np.frombuffer(zlib.decompress(payload), dtype=np.uint8).reshape(3, -1)
     z = planes[0].astype(np.uint32) | (planes[1].astype(np.uint32) << 8) | \
         (planes[2].astype(np.uint32) << 16)
@@ -123,13 +146,57 @@ def verify_frame(store_dir, token):
     path = frame_path(store_dir, token)
     try:
         with open(path, 'rb') as f:
-            data = f.read()
-        if len(data) < _HEADER.size:
-            return False
-        magic, version, _, _, crc, *_ = _HEADER.unpack_from(data)
-        return magic == MAGIC and version == VERSION and zlib.crc32(data[_HEADER.size:]) == crc
-    except OSError:
+            _check(f.read(), path)
+        return True
+    except (OSError, StoreError):
         return False
+
+
+class FrameCache:
+    """Decoded store frames kept in memory, least recently used dropped first.
+
+    In monocular mode every camera sample of a frame reads the same past frames, and
+    across epochs every sample reads them again; decoding is most of the loading cost.
+    The cached arrays are read-only, so a transform that writes into them fails loudly
+    instead of corrupting later samples. Each dataloader worker holds its own cache.
+
+    Args:
+        max_mb (float): Memory budget in MB for the decoded points (0: no caching).
+    """
+
+    def __init__(self, max_mb: float = 512.0):
+        if max_mb < 0:
+            raise ValueError(f'max_mb must be >= 0, got {max_mb}')
+        self.max_bytes = int(max_mb * 2**20)
+        self._frames = OrderedDict()
+        self.nbytes, self.hits, self.misses = 0, 0, 0
+
+    def read(self, store_dir, token):
+        """:func:`read_frame`, through the cache."""
+        key = (store_dir, token)
+        hit = self._frames.get(key)
+        if hit is not None:
+            self._frames.move_to_end(key)
+            self.hits += 1
+            return hit
+        self.misses += 1
+        pts, pose = read_frame(store_dir, token)
+        if pts.nbytes > self.max_bytes:
+            return pts, pose
+        pts.flags.writeable = False
+        pose.flags.writeable = False
+        self._frames[key] = (pts, pose)
+        self.nbytes += pts.nbytes
+        while self.nbytes > self.max_bytes:
+            _, (old, _) = self._frames.popitem(last=False)
+            self.nbytes -= old.nbytes
+        return pts, pose
+
+    def __getstate__(self):
+        # a copy sent to a dataloader worker starts empty
+        state = self.__dict__.copy()
+        state.update(_frames=OrderedDict(), nbytes=0, hits=0, misses=0)
+        return state
 
 
 def store_size(store_dir):
