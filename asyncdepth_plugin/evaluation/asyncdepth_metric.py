@@ -4,12 +4,19 @@ Reads the ground truth from the info file, collects predictions from the model o
 (per camera for monocular detectors, per frame for multi-view ones), moves everything into
 each frame's ego frame, and hands arrays to :func:`evaluate_detections`.
 
-Info-file fields it reads, per frame of ``data_list``: ``sample_idx``; ``lidar_points.
+Predictions are matched to their ground-truth frame by the frame ``token`` (packed by
+``PackAsyncDepthInputs``): a prediction whose token is not in ``ann_file`` is an error,
+so an evaluator reading another info file than the test dataset cannot score against
+the wrong frames. Predictions without a token (a pipeline packing with the stock meta
+keys) fall back to ``sample_idx`` matching, with a logged warning.
+
+Info-file fields it reads, per frame of ``data_list``: ``sample_idx``, ``token``; ``lidar_points.
 lidar2ego`` (4, 4); ``instances[*]`` with ``bbox_3d`` (LiDAR frame, bottom centre, 7),
 ``bbox_label_3d`` (-1 for classes not evaluated) and ``num_lidar_pts``; for the camera
 field-of-view filter ``images[cam]`` with ``cam2img``, ``lidar2cam``, ``height``,
 ``width``; for the localisation filter ``accurate_localization`` (bool, default True).
 """
+import logging
 import os.path as osp
 from collections import defaultdict
 
@@ -76,6 +83,7 @@ class AsyncDepthDetMetric(BaseMetric):
         self.output_dir = output_dir
         self.plot_curves = plot_curves
         self.method_name = method_name
+        self._warned_no_token = False
 
     # ------------------------------------------------------------------ collection
     def process(self, data_batch, data_samples):
@@ -101,7 +109,7 @@ class AsyncDepthDetMetric(BaseMetric):
                 raise TypeError(f'sample {ds.get("sample_idx")}: unsupported box type '
                                 f'{type(boxes).__name__}')
             self.results.append(dict(
-                sample_idx=ds['sample_idx'], kind=kind,
+                sample_idx=ds['sample_idx'], token=ds.get('token'), kind=kind,
                 boxes=boxes.tensor.detach().cpu()[:, :7].numpy(),
                 scores=pred['scores_3d'].detach().cpu().numpy(),
                 labels=pred['labels_3d'].detach().cpu().numpy(),
@@ -178,12 +186,10 @@ class AsyncDepthDetMetric(BaseMetric):
         infos = {info['sample_idx']: info for info in data['data_list']}
         classes = self.dataset_meta['classes']
         label_map = _label_map(data.get('metainfo', {}).get('classes'), classes)
+        by_token = {info.get('token'): k for k, info in infos.items()}
         by_frame = defaultdict(list)
         for r in results:
-            if r['sample_idx'] not in infos:
-                raise KeyError(f'prediction for sample {r["sample_idx"]}, which is not in '
-                               f'{self.ann_file}')
-            by_frame[r['sample_idx']].append(r)
+            by_frame[self._match(r, infos, by_token)].append(r)
         gts, preds, skipped = [], [], 0
         for idx, parts in by_frame.items():
             info = infos[idx]
@@ -202,6 +208,31 @@ class AsyncDepthDetMetric(BaseMetric):
             print_log(f'AsyncDepthDetMetric: {skipped} frames without accurate localisation '
                       'skipped', logger='current')
         return gts, preds
+
+    def _match(self, result, infos, by_token):
+        """The ``sample_idx`` of the info frame a prediction belongs to (by token)."""
+        idx, token = result['sample_idx'], result.get('token')
+        if token is None:
+            if not self._warned_no_token:
+                print_log('AsyncDepthDetMetric: predictions carry no frame token (pack with '
+                          "PackAsyncDepthInputs, or add 'token' to meta_keys); matching "
+                          f'them to {self.ann_file} by sample_idx only', logger='current',
+                          level=logging.WARNING)
+                self._warned_no_token = True
+            if idx not in infos:
+                raise KeyError(f'prediction for sample {idx}, which is not in {self.ann_file}')
+            return idx
+        match = by_token.get(token)
+        if match is None:
+            at = infos.get(idx, {}).get('token')
+            raise ValueError(
+                f'prediction for frame {token} (sample_idx {idx}): no such frame in the '
+                f"evaluator's ground truth {self.ann_file}"
+                + (f' (its sample {idx} is frame {at})' if at else '') + '. The evaluator '
+                "reads another info file than the test dataset's: leave the evaluator's "
+                "ann_file unset (AsyncDepthRunner sets it to the dataset's) or set both to "
+                'the same file')
+        return match
 
     def compute_metrics(self, results):
         """Evaluate, write the report files, and return the logged scalars.

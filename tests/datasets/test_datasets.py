@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from mmdet3d.registry import DATASETS
 from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
+from mmengine.registry import init_default_scope
 
 
 def build(kind, raw_root, out, split, load_type, test_mode=True, **kw):
@@ -14,7 +15,7 @@ def build(kind, raw_root, out, split, load_type, test_mode=True, **kw):
     data_root = osp.join(raw_root, 'v1.01-train') if name == 'lyft' else raw_root
     return DATASETS.build(dict(type=kind, data_root=data_root,
                                ann_file=osp.join(out, f'{name}_infos_{split}.pkl'),
-                               load_type=load_type, test_mode=test_mode, pipeline=[], **kw))
+                               load_type=load_type, test_mode=test_mode, **{'pipeline': [], **kw}))
 
 
 @pytest.mark.parametrize('kind', ['LyftResplitDataset', 'Ithaca365Dataset'])
@@ -47,6 +48,7 @@ def test_monocular_samples_one_per_camera(prepared_lyft):
     for i in range(6):
         s = ds.get_data_info(i)
         assert s['sample_idx'] == frame['sample_idx']          # the metric merges by it
+        assert s['token'] == frame['token']                    # and matches by this
         assert list(s['images']) == [s['cam_name']]
         assert s['past_traversals'] == frame['past_traversals']
         ann = s['ann_info']
@@ -54,6 +56,16 @@ def test_monocular_samples_one_per_camera(prepared_lyft):
         assert len(ann['gt_bboxes_3d']) == len(frame['cam_instances'][s['cam_name']])
         assert ann['centers_2d'].shape == (len(ann['gt_bboxes_3d']), 2)
     assert sum(len(ds.get_data_info(i)['ann_info']['gt_labels_3d']) for i in range(60)) > 0
+
+
+def test_the_frame_token_is_packed_for_the_metric(prepared_lyft):
+    raw, out, _ = prepared_lyft
+    init_default_scope('mmdet3d')
+    ds = build('LyftResplitDataset', raw, out, 'test', 'mv_image_based',
+               pipeline=[dict(type='LoadImageFromFileMono3D'),
+                         dict(type='PackAsyncDepthInputs', keys=['img'])])
+    frame = mmengine.load(ds.ann_file)['data_list'][0]
+    assert ds[0]['data_samples'].metainfo['token'] == frame['token']
 
 
 def test_test_mode_never_replaces_a_sample(prepared_lyft):

@@ -9,6 +9,7 @@ from mmdet3d.registry import METRICS
 from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes, LiDARInstance3DBoxes
 from PIL import Image
 
+from asyncdepth_plugin.evaluation import asyncdepth_metric as metric_module
 from asyncdepth_plugin.evaluation import (
     boxes_visible_in_camera,
     camera_boxes_to_ego,
@@ -131,7 +132,8 @@ def _write_infos(path, cam2ego_front):
                      num_lidar_pts=50),  # behind the ego: not in the front camera
                 dict(bbox_3d=[-12.0, 8.0, -1.8, 4.0, 1.8, 1.5, 0.0], bbox_label_3d=-1,
                      num_lidar_pts=50)]  # a class that is not evaluated
-        frames.append(dict(sample_idx=k, lidar_points=dict(lidar2ego=lidar2ego.tolist()),
+        frames.append(dict(sample_idx=k, token=f'frame-{k}',
+                           lidar_points=dict(lidar2ego=lidar2ego.tolist()),
                            images=dict(CAM_FRONT=cam), instances=inst))
     mmengine.dump(dict(metainfo=dict(classes=['car', 'pedestrian']), data_list=frames), path)
     return frames, lidar2ego, lidar2cam
@@ -225,3 +227,42 @@ def test_metric_maps_info_labels_to_the_evaluated_classes(tmp_path):
     n_peds = sum(i['bbox_label_3d'] == 1 for f in frames for i in f['instances'])
     assert res['num_gt']['0-50'] == {'pedestrian': n_peds}
     assert out['AsyncDepth/mAP'] == pytest.approx(1.0)
+
+
+def _perfect(frames, sample_idx, tokens):
+    out = []
+    for f, idx, tok in zip(frames, sample_idx, tokens):
+        gt = [i for i in f['instances'] if i['bbox_label_3d'] >= 0]
+        out.append(dict(sample_idx=idx, **({} if tok is None else dict(token=tok)),
+                        pred_instances_3d=dict(
+                            bboxes_3d=LiDARInstance3DBoxes(torch.tensor(
+                                [i['bbox_3d'] for i in gt], dtype=torch.float32)),
+                            scores_3d=torch.full((len(gt), ), 0.9),
+                            labels_3d=torch.tensor([i['bbox_label_3d'] for i in gt]))))
+    return out
+
+
+def test_metric_matches_frames_by_token_not_by_index(tmp_path, monkeypatch):
+    """Predictions from a test dataset whose info file numbers the frames differently
+    (another create_data run) are matched by token, and a token the evaluator's file
+    lacks is an error naming that file; without tokens the index is used, with a warning."""
+    ann = str(tmp_path / 'infos.pkl')
+    frames, _, _ = _write_infos(ann, cam2ego_of(0.0, t=(1.5, 0.0, 1.6)))
+    logged = []
+    monkeypatch.setattr(metric_module, 'print_log', lambda msg, **kw: logged.append(msg))
+
+    def run(samples, out):
+        metric = METRICS.build(dict(type='AsyncDepthDetMetric', ann_file=ann,
+                                    plot_curves=False, output_dir=str(tmp_path / out)))
+        metric.dataset_meta = dict(classes=('car', 'pedestrian'))
+        metric.process({}, samples)
+        return metric.evaluate(size=len(samples))
+    # the other file's frame 0 is this file's frame 1, and vice versa
+    swapped = _perfect(frames, [1, 0], ['frame-0', 'frame-1'])
+    assert run(swapped, 'a')['AsyncDepth/mAP'] == pytest.approx(1.0)
+    # by index alone the same predictions would land on the wrong frames
+    assert run(_perfect(frames, [1, 0], [None, None]), 'b')['AsyncDepth/mAP'] < 0.9
+    assert sum('by sample_idx only' in m for m in logged) == 1
+    with pytest.raises(ValueError, match=r'frame other-0 \(sample_idx 0\).*infos\.pkl.*'
+                                         r'its sample 0 is frame frame-0'):
+        run(_perfect(frames, [0, 1], ['other-0', 'frame-1']), 'c')
