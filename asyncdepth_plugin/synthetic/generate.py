@@ -19,6 +19,7 @@ import numpy as np
 from tqdm import tqdm
 
 from ..utils import atomic_write
+from ..utils.output_dir import MANIFEST, begin_partial, check_out_dir, publish_partial
 from .ithaca_format import ITHACA_VERSION, ithaca_global_tables, ithaca_scene_rows
 from .lyft_format import LYFT_VERSION, lyft_global_tables, lyft_scene_rows
 from .presets import Preset, get_preset
@@ -75,24 +76,6 @@ def _run_drive(args):
     return idx, shard, len(times)
 
 
-def _check_out_dir(out_dir, overwrite):
-    out_dir = osp.abspath(out_dir)
-    parent = osp.dirname(out_dir)
-    if osp.exists(out_dir) and not osp.isdir(out_dir):
-        raise FileExistsError(f'output {out_dir!r} exists and is not a folder')
-    if osp.isdir(out_dir) and os.listdir(out_dir) and not overwrite:
-        raise FileExistsError(f'output folder {out_dir!r} exists and is not empty; pass '
-                              '--overwrite to replace it')
-    if not osp.isdir(parent):
-        try:
-            os.makedirs(parent, exist_ok=True)
-        except OSError as e:
-            raise PermissionError(f'cannot create the parent folder of {out_dir!r}: {e}')
-    if not os.access(parent, os.W_OK):
-        raise PermissionError(f'output location {parent!r} is not writable')
-    return out_dir
-
-
 def generate_dataset(out_dir, preset='tiny', fmt='lyft', seed=0, overwrite=False, workers=1,
                      region_cut_y=1000.0, progress=True, preview=False):
     """Generate SynthTown in the Lyft or Ithaca365 layout.
@@ -117,21 +100,11 @@ def generate_dataset(out_dir, preset='tiny', fmt='lyft', seed=0, overwrite=False
         raise ValueError(f"format must be 'lyft' or 'ithaca365', got {fmt!r}")
     if workers < 1:
         raise ValueError(f'workers must be >= 1, got {workers}')
-    out_dir = _check_out_dir(out_dir, overwrite)
+    out_dir = check_out_dir(out_dir, overwrite)
     start = time.time()
-    work = out_dir + '.partial'
-    manifest = dict(preset=json.loads(json.dumps(asdict(p))), fmt=fmt, seed=int(seed),
-                    region_cut_y=float(region_cut_y), version=1)
-    man_path = osp.join(work, '.manifest.json')
-    if osp.isdir(work):
-        try:
-            same = json.load(open(man_path)) == manifest
-        except (OSError, ValueError):
-            same = False
-        if not same:
-            shutil.rmtree(work)
+    work = begin_partial(out_dir, dict(preset=asdict(p), fmt=fmt, seed=int(seed),
+                                       region_cut_y=float(region_cut_y), version=1))
     os.makedirs(osp.join(work, '.shards'), exist_ok=True)
-    atomic_write(man_path, lambda f: f.write(json.dumps(manifest).encode()))
 
     _init_worker(seed, p, fmt, region_cut_y)
     world = _WORLD
@@ -162,15 +135,7 @@ def generate_dataset(out_dir, preset='tiny', fmt='lyft', seed=0, overwrite=False
     if preview:
         from .preview import write_previews
         write_previews(world, work)
-    if osp.isdir(out_dir):
-        old = out_dir + '.old'
-        if osp.exists(old):
-            shutil.rmtree(old)
-        os.rename(out_dir, old)
-        os.rename(work, out_dir)
-        shutil.rmtree(old)
-    else:
-        os.rename(work, out_dir)
+    publish_partial(work, out_dir)
     summary.update(seconds=round(time.time() - start, 1), root=dataset_root(out_dir, fmt))
     return summary
 
@@ -206,7 +171,9 @@ def _assemble(world, work):
         nbytes += len(text)
         atomic_write(osp.join(table_dir, f'{name}.json'), lambda f, t=text: f.write(t.encode()))
     shutil.rmtree(osp.join(work, '.shards'))
-    os.remove(osp.join(work, '.manifest.json'))
+    # from here the partial folder cannot resume (its shards are merged): a kill before the
+    # rename makes the next run start again
+    os.remove(osp.join(work, MANIFEST))
     cat_name = {c['token']: c['name'] for c in tables['category']}
     inst_cat = {i['token']: cat_name[i['category_token']] for i in tables['instance']}
     objects = Counter(inst_cat[a['instance_token']] for a in tables['sample_annotation'])

@@ -1,0 +1,77 @@
+"""Folders that are complete or absent: build in ``OUT.partial/``, rename to ``OUT`` last.
+
+Used by the SynthTown generator and ``tools/create_data.py``. The partial folder holds a
+manifest of the command that builds it: a re-run of the same command resumes there, any
+other command discards it first (nothing of another world or setting is reused). A reader
+of ``OUT`` never sees a half-built output, and an ``OUT`` that is replaced
+(``overwrite``) stays whole until the new one is complete.
+"""
+import json
+import os
+import os.path as osp
+import shutil
+
+from .atomic_io import atomic_write
+
+__all__ = ['check_out_dir', 'begin_partial', 'publish_partial']
+
+MANIFEST = '.manifest.json'
+
+
+def check_out_dir(out_dir: str, overwrite: bool = False) -> str:
+    """Check ``out_dir`` before any work; returns its absolute path.
+
+    Raises:
+        FileExistsError: if it is a file, or a non-empty folder without ``overwrite``.
+        PermissionError: if its parent cannot be created or written.
+    """
+    out_dir = osp.abspath(out_dir)
+    parent = osp.dirname(out_dir)
+    if osp.exists(out_dir) and not osp.isdir(out_dir):
+        raise FileExistsError(f'output {out_dir!r} exists and is not a folder')
+    if osp.isdir(out_dir) and os.listdir(out_dir) and not overwrite:
+        raise FileExistsError(f'output folder {out_dir!r} exists and is not empty; pass '
+                              '--overwrite to replace it (it is replaced only once the new '
+                              'output is complete)')
+    if not osp.isdir(parent):
+        try:
+            os.makedirs(parent, exist_ok=True)
+        except OSError as e:
+            raise PermissionError(f'cannot create the parent folder of {out_dir!r}: {e}')
+    if not os.access(parent, os.W_OK):
+        raise PermissionError(f'output location {parent!r} is not writable')
+    return out_dir
+
+
+def begin_partial(out_dir: str, manifest: dict) -> str:
+    """The build folder ``out_dir + '.partial'``, resumed if it was started by the same
+    ``manifest`` (a JSON-able dict of everything the output depends on), else empty."""
+    work = out_dir + '.partial'
+    manifest = json.loads(json.dumps(manifest))
+    path = osp.join(work, MANIFEST)
+    if osp.isdir(work):
+        try:
+            with open(path) as f:
+                same = json.load(f) == manifest
+        except (OSError, ValueError):
+            same = False
+        if not same:
+            shutil.rmtree(work)
+    os.makedirs(work, exist_ok=True)
+    atomic_write(path, lambda f: f.write(json.dumps(manifest).encode()))
+    return work
+
+
+def publish_partial(work: str, out_dir: str) -> None:
+    """Rename the finished ``work`` folder to ``out_dir`` (replacing an old one whole)."""
+    if osp.exists(osp.join(work, MANIFEST)):
+        os.remove(osp.join(work, MANIFEST))
+    if osp.isdir(out_dir):
+        old = out_dir + '.old'
+        if osp.exists(old):
+            shutil.rmtree(old)
+        os.rename(out_dir, old)
+        os.rename(work, out_dir)
+        shutil.rmtree(old)
+    else:
+        os.rename(work, out_dir)
