@@ -2,6 +2,10 @@
 
     python tools/create_data.py lyft --root data/synthtown-lyft --out data/lyft-resplit
     python tools/create_data.py ithaca365 --root data/synthtown-ithaca --out data/ithaca365
+
+The output is complete or absent: it is built in OUT.partial/ and renamed to OUT last; run
+the same command again after an interruption and it resumes. A non-empty OUT is replaced
+only with --overwrite.
 """
 import argparse
 import json
@@ -30,10 +34,13 @@ def main(argv=None):
     parser.add_argument('--test-dates', nargs='+', help='Ithaca365: test scene dates')
     parser.add_argument('--train-dates', nargs='+', help='Ithaca365: train scene dates')
     parser.add_argument('--ignored-history-dates', nargs='+', default=[])
+    parser.add_argument('--overwrite', action='store_true',
+                        help='replace a non-empty --out (once the new output is complete)')
     parser.add_argument('--no-progress', action='store_true')
     a = parser.parse_args(argv)
     common = dict(min_traversals=a.min_traversals, workers=a.workers, step=a.step,
-                  on_truncated=a.on_truncated, progress=not a.no_progress)
+                  on_truncated=a.on_truncated, progress=not a.no_progress,
+                  overwrite=a.overwrite)
     if a.offsets:
         common['offsets'] = tuple(a.offsets)
     if a.max_candidates:
@@ -47,7 +54,7 @@ def main(argv=None):
                                        train_dates=a.train_dates,
                                        ignored_history_dates=a.ignored_history_dates,
                                        **common)
-    except (FileNotFoundError, ValueError) as e:
+    except (OSError, ValueError) as e:   # missing input, a bad --out, bad settings
         print(f'create_data: error: {e}', file=sys.stderr)
         return 2
     print(json.dumps(summary, indent=1))

@@ -199,7 +199,8 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
         stages.done('world', world)
     if stages.get('data') is None:
         create = create_lyft if fmt == 'lyft' else create_ithaca365
-        create(paths['world'], paths['prepared'], progress=progress)
+        # its own folder, unmarked: an output there is from a run stopped before the marker
+        create(paths['world'], paths['prepared'], progress=progress, overwrite=True)
         stages.done('data', dict(prepared=paths['prepared']))
 
     configs_dir = _configs_dir()

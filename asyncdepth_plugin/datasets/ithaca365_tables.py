@@ -34,7 +34,7 @@ class Ithaca365Tables:
 
     def __init__(self, dataroot, version='v1.1'):
         self.dataroot, self.version = dataroot, version
-        table_dir = osp.join(dataroot, version)
+        self.table_dir = table_dir = osp.join(dataroot, version)
         if not osp.isdir(table_dir):
             raise FileNotFoundError(f'Ithaca365 table folder {table_dir!r} not found')
         self.tables = {}

@@ -52,6 +52,15 @@ class PastTraversalDataset(Det3DDataset):
         return osp.join(osp.dirname(self.ann_file),
                         self.metainfo.get('store_dir', 'traversal_store'))
 
+    def load_data_list(self):
+        """The info file's frames; a missing file names what to run."""
+        if not osp.isfile(self.ann_file):
+            partial = osp.dirname(self.ann_file) + '.partial'
+            hint = (f'{partial} exists: tools/create_data.py was interrupted, run it again'
+                    if osp.isdir(partial) else 'make it with tools/create_data.py')
+            raise FileNotFoundError(f'info file {self.ann_file} not found; {hint}')
+        return super().load_data_list()
+
     def parse_data_info(self, info):
         """The sample(s) of one frame, with ``past_traversals`` and ``traversal_store``."""
         info['traversal_store'] = self._store_dir()

@@ -1,4 +1,5 @@
 """tools/create_data.py on SynthTown tiny: splits, traversal index, store, boxes, bad input."""
+import glob
 import hashlib
 import os
 import os.path as osp
@@ -8,7 +9,9 @@ import subprocess
 import mmengine
 import numpy as np
 import pytest
+from conftest import run_python
 from lyft_dataset_sdk.lyftdataset import LyftDataset
+from mmdet3d.registry import DATASETS
 from pyquaternion import Quaternion
 
 from asyncdepth_plugin.datasets import Ithaca365Tables, load_lidar_bin
@@ -190,3 +193,78 @@ def test_missing_file_and_empty_split_are_named(synthtown_lyft, prepared_lyft, t
     shutil.rmtree(tmp_path / 'out', ignore_errors=True)
     with pytest.raises(ValueError, match="'test' split is empty"):
         create_lyft(synthtown_lyft[0], str(tmp_path / 'out2'), cut_y=-1e9, progress=False)
+
+
+def _store_files(out):
+    return sorted(osp.relpath(p, out) for p in glob.glob(osp.join(out, 'traversal_store',
+                                                                  '*', '*')))
+
+
+def test_output_is_complete_or_absent_and_a_rerun_resumes(synthtown_lyft, prepared_lyft,
+                                                          tmp_path, monkeypatch):
+    from asyncdepth_plugin.datasets.converters import create as create_mod
+    root, clean = synthtown_lyft[0], prepared_lyft[1]
+    out = str(tmp_path / 'out')
+    real = create_mod.build_store
+
+    def killed(jobs, store_dir, *args, **kwargs):
+        real(jobs[:5], store_dir, *args, **kwargs)
+        raise KeyboardInterrupt
+    monkeypatch.setattr(create_mod, 'build_store', killed)
+    with pytest.raises(KeyboardInterrupt):
+        create_lyft(root, out, progress=False)
+    # nothing at OUT: training cannot start on half a store, and says why
+    assert not osp.exists(out) and osp.isdir(out + '.partial')
+    with pytest.raises(FileNotFoundError, match=r'out\.partial exists.*interrupted'):
+        DATASETS.build(dict(type='LyftResplitDataset', data_root=osp.join(root, 'v1.01-train'),
+                            ann_file=osp.join(out, 'lyft_infos_train.pkl'), pipeline=[]))
+    monkeypatch.setattr(create_mod, 'build_store', real)
+    summary = create_lyft(root, out, progress=False)
+    assert not osp.exists(out + '.partial')
+    assert summary['store']['skipped'] == 5            # resumed, not rebuilt
+    assert _store_files(out) == _store_files(clean)
+    for rel in _store_files(out):
+        assert open(osp.join(out, rel), 'rb').read() == open(osp.join(clean, rel), 'rb').read()
+    assert sorted(os.listdir(out)) == sorted(os.listdir(clean))
+
+
+def test_a_non_empty_out_is_refused_or_replaced_whole(synthtown_lyft, prepared_lyft, tmp_path):
+    root, clean = synthtown_lyft[0], prepared_lyft[1]
+    out = tmp_path / 'out'
+    out.mkdir()
+    (out / 'notes.txt').write_text('mine')
+    with pytest.raises(FileExistsError, match='not empty.*--overwrite'):
+        create_lyft(root, str(out), progress=False)
+    assert (out / 'notes.txt').read_text() == 'mine'   # refused before any work
+    # an older output with a store frame nobody references any more
+    stale = out / 'traversal_store' / 'zz' / ('zz' + '0' * 30 + '.bin')
+    stale.parent.mkdir(parents=True)
+    stale.write_bytes(b'ADTS old')
+    summary = create_lyft(root, str(out), progress=False, overwrite=True)
+    assert not (out / 'notes.txt').exists() and not stale.exists()
+    assert _store_files(str(out)) == _store_files(clean)
+    assert summary['store']['total_bytes'] == sum(
+        osp.getsize(osp.join(out, p)) for p in _store_files(str(out)))
+    assert not osp.exists(str(out) + '.old')
+
+
+def test_a_partial_folder_of_another_command_is_not_reused(synthtown_lyft, tmp_path):
+    root, out = synthtown_lyft[0], str(tmp_path / 'out')
+    from asyncdepth_plugin.utils.output_dir import begin_partial
+    work = begin_partial(out, dict(dataset='lyft', other='settings'))
+    stray = osp.join(work, 'traversal_store', 'ab', 'ab' + '1' * 30 + '.bin')
+    os.makedirs(osp.dirname(stray))
+    open(stray, 'wb').write(b'x')
+    summary = create_lyft(root, out, progress=False)
+    assert summary['store']['skipped'] == 0 and not osp.exists(stray.replace(work, out))
+
+
+def test_a_bad_out_is_named_before_any_work(synthtown_lyft, tmp_path):
+    blocker = tmp_path / 'file'
+    blocker.write_text('')
+    for out, what in ((blocker, 'is not a folder'), (blocker / 'sub', 'parent folder')):
+        proc = run_python(['tools/create_data.py', 'lyft', '--root', synthtown_lyft[0],
+                           '--out', str(out)], timeout=120, check=False)
+        assert proc.returncode == 2 and 'Traceback' not in proc.stderr
+        assert 'create_data: error: ' in proc.stderr and what in proc.stderr
+        assert str(out) in proc.stderr and 'infos' not in proc.stderr   # no bar: no work

@@ -7,10 +7,16 @@ import numpy as np
 import pytest
 
 from asyncdepth_plugin.datasets.traversals import store
-from asyncdepth_plugin.datasets.traversals.store import (FrameCache, StoreError,
-                                                         decode_frame, encode_frame,
-                                                         frame_path, read_frame,
-                                                         verify_frame, write_frame)
+from asyncdepth_plugin.datasets.traversals.store import (
+    FrameCache,
+    StoreError,
+    decode_frame,
+    encode_frame,
+    frame_path,
+    read_frame,
+    verify_frame,
+    write_frame,
+)
 
 TOKEN = 'ab' + 'c' * 30
 

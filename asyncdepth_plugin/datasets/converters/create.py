@@ -1,6 +1,8 @@
 """``tools/create_data.py``: raw Lyft / Ithaca365 tables -> info files, index and store.
 
-Output in ``OUT``: ``<dataset>_infos_{train,test}.pkl`` (mmdet3d v2: ``metainfo`` +
+Output in ``OUT``, complete or absent (built in ``OUT.partial/``, renamed last; a re-run
+of the same command resumes there, see :mod:`...utils.output_dir`; a non-empty ``OUT`` is
+replaced only with ``overwrite``): ``<dataset>_infos_{train,test}.pkl`` (mmdet3d v2: ``metainfo`` +
 ``data_list``; every frame has ``past_traversals``: per traversal the LIDAR_TOP
 sample_data tokens of its frames at the configured offsets), ``traversal_store/`` (each
 referenced past frame once, see :mod:`..traversals.store`) and ``summary.json``.
@@ -12,6 +14,8 @@ split; offsets {0, -20, +20} m. Ithaca365: date-based split, accurate-localisati
 only, candidates by location token ranked by height stdev (at most 20), train history
 from train scenes only, test history from any; offsets {0, 10, 20} m (paper).
 """
+import glob
+import os
 import os.path as osp
 from collections import Counter
 
@@ -19,9 +23,10 @@ import numpy as np
 from tqdm import tqdm
 
 from ...utils import dump_atomic
+from ...utils.output_dir import begin_partial, check_out_dir, publish_partial
 from ..traversals import TraversalFrame, build_traversal_index
 from ..traversals.build_store import build_store
-from ..traversals.store import store_size
+from ..traversals.store import frame_path, store_size
 from .frames import frame_info, sensor_poses
 
 __all__ = ['create_lyft', 'create_ithaca365', 'LYFT_CLASSES', 'ITHACA_CLASSES',
@@ -44,9 +49,26 @@ def _scene_samples(db, scene):
     return out
 
 
+def _begin(name, root, table_dir, out_dir, overwrite, options):
+    """Check ``out_dir`` before any work; the build folder for this exact command."""
+    out_dir = check_out_dir(out_dir, overwrite)
+    tables = sorted((osp.basename(f), osp.getsize(f), os.stat(f).st_mtime_ns)
+                    for f in glob.glob(osp.join(table_dir, '*.json')))
+    return out_dir, begin_partial(out_dir, dict(dataset=name, root=osp.abspath(root),
+                                                options=options, tables=tables, version=2))
+
+
+def _remove_orphans(store_dir, tokens):
+    """Delete store files that no info file references (from an interrupted build)."""
+    keep = {frame_path(store_dir, t) for t in tokens}
+    for path in glob.glob(osp.join(store_dir, '*', '*')):
+        if path not in keep:
+            os.remove(path)
+
+
 def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene_samples,
             split_of, index_kwargs, scene_drops, workers, step, on_truncated, progress,
-            extra_meta):
+            extra_meta, work):
     split_names = ['test', 'train']
     for split in split_names:
         if split not in set(split_of.values()):
@@ -57,7 +79,7 @@ def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene
     summary = dict(dataset=name, splits={}, offsets=list(index_kwargs['offsets']),
                    scene_drops=dict(scene_drops))
     by_token = {f.token: f for f in frames}
-    store_dir = osp.join(out_dir, 'traversal_store')
+    store_dir = osp.join(work, 'traversal_store')
     jobs, seen = [], set()
     bar = tqdm(total=len(index), unit='sample', disable=not progress, desc=f'{name} infos')
     for split in split_names:
@@ -100,16 +122,18 @@ def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene
                     store_step=step, num_pts_feats=num_cols, info_version='asyncdepth-1',
                     **extra_meta)
         dump_atomic(dict(metainfo=meta, data_list=data_list),
-                    osp.join(out_dir, f'{name}_infos_{split}.pkl'))
+                    osp.join(work, f'{name}_infos_{split}.pkl'))
         summary['splits'][split] = dict(kept=kept, dropped=dict(reasons))
     bar.close()
     summary['index_drops'] = dict(dropped)
     summary['store'] = build_store(jobs, store_dir, num_cols, step=step, workers=workers,
                                    on_truncated=on_truncated, progress=progress)
+    _remove_orphans(store_dir, [t for t, _, _ in jobs])
     summary['store']['frames'] = len(jobs)
     summary['store']['total_bytes'] = store_size(store_dir)
     summary['storage'] = _storage_figures(jobs, store_dir, index, frames, num_cols)
-    dump_atomic(summary, osp.join(out_dir, 'summary.json'))
+    dump_atomic(summary, osp.join(work, 'summary.json'))
+    publish_partial(work, out_dir)
     return summary
 
 
@@ -148,8 +172,12 @@ def _storage_figures(jobs, store_dir, index, frames, num_cols):
 
 def create_lyft(root, out_dir, cut_y=1000.0, exclude_1920=True, offsets=(0.0, -20.0, 20.0),
                 min_traversals=2, max_candidates=None, max_dist=3.0, offset_tolerance=3.0,
-                workers=1, step=0.01, on_truncated='pad', progress=True):
+                workers=1, step=0.01, on_truncated='pad', progress=True, overwrite=False):
     """Lyft L5 (``root/v1.01-train``) with the geographic re-split.
+
+    Args:
+        overwrite (bool): Replace a non-empty ``out_dir`` (once the new output is
+            complete). Without it a non-empty ``out_dir`` is refused before any work.
 
     Returns:
         dict: The summary (also written to ``out_dir/summary.json``).
@@ -160,6 +188,10 @@ def create_lyft(root, out_dir, cut_y=1000.0, exclude_1920=True, offsets=(0.0, -2
     if not osp.isdir(table_dir):
         raise FileNotFoundError(f'Lyft tables {table_dir!r} not found (expected '
                                 'ROOT/v1.01-train/v1.01-train/*.json)')
+    out_dir, work = _begin('lyft', root, table_dir, out_dir, overwrite, dict(
+        cut_y=cut_y, exclude_1920=exclude_1920, offsets=offsets,
+        min_traversals=min_traversals, max_candidates=max_candidates, max_dist=max_dist,
+        offset_tolerance=offset_tolerance, step=step, on_truncated=on_truncated))
     db = LyftDataset(data_path=data_root, json_path=table_dir, verbose=False)
     split_of, scene_samples, frames = {}, {}, []
     scene_drops = Counter()
@@ -191,25 +223,32 @@ def create_lyft(root, out_dir, cut_y=1000.0, exclude_1920=True, offsets=(0.0, -2
                         offset_tolerance=offset_tolerance, max_candidates=max_candidates,
                         min_traversals=min_traversals, rank_by='distance'),
                    scene_drops, workers, step, on_truncated, progress,
-                   dict(cut_y=cut_y, exclude_1920=exclude_1920))
+                   dict(cut_y=cut_y, exclude_1920=exclude_1920), work)
 
 
 def create_ithaca365(root, out_dir, test_dates=None, train_dates=None,
                      offsets=(0.0, 10.0, 20.0), min_traversals=2, max_candidates=20,
                      max_dist=3.0, offset_tolerance=3.0, ignored_history_dates=(), workers=1,
-                     step=0.01, on_truncated='pad', progress=True):
+                     step=0.01, on_truncated='pad', progress=True, overwrite=False):
     """Ithaca365 (``root/v1.1``) with a date-based split.
 
     Args:
         test_dates (Sequence[str], optional): Scene names (dates) of the test split;
             default: the latest quarter of the dates.
         train_dates (Sequence[str], optional): Train dates; default: all the others.
+        overwrite (bool): Replace a non-empty ``out_dir``; see :func:`create_lyft`.
 
     Returns:
         dict: The summary (also written to ``out_dir/summary.json``).
     """
     from ..ithaca365_tables import Ithaca365Tables
+    check_out_dir(out_dir, overwrite)               # before the tables are read
     db = Ithaca365Tables(root)
+    out_dir, work = _begin('ithaca365', root, db.table_dir, out_dir, overwrite, dict(
+        test_dates=test_dates, train_dates=train_dates, offsets=offsets,
+        min_traversals=min_traversals, max_candidates=max_candidates, max_dist=max_dist,
+        offset_tolerance=offset_tolerance, ignored_history_dates=ignored_history_dates,
+        step=step, on_truncated=on_truncated))
     dates = sorted(s['name'] for s in db.scene)
     if test_dates is None:
         test_dates = dates[len(dates) - max(1, len(dates) // 4):]
@@ -247,5 +286,6 @@ def create_ithaca365(root, out_dir, test_dates=None, train_dates=None,
                            history_splits={'train': ['train'], 'test': ['train', 'test']},
                            excluded_history_scenes=tuple(ignored_history_dates)),
                       {}, workers, step, on_truncated,
-                      progress, dict(test_dates=list(test_dates), train_dates=train_dates))
+                      progress, dict(test_dates=list(test_dates), train_dates=train_dates),
+                      work)
     return summary
