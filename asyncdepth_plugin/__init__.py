@@ -9,6 +9,7 @@ from . import compat
 from . import datasets  # noqa: F401  (registers DATASETS, TRANSFORMS)
 from . import evaluation  # noqa: F401  (registers METRICS)
 from . import models  # noqa: F401  (registers MODELS)
+from . import registry  # noqa: F401  (the asyncdepth_plugin scope, for package:: configs)
 from .registry_utils import registered_components
 from .version import __version__
 

@@ -1,12 +1,15 @@
 """The stock mmdet3d FCOS3D trains, predicts, checkpoints and resumes through the Runner."""
 import glob
+import os
 import os.path as osp
 import pickle
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 import torch
-from conftest import SMOKE_R18, SMOKE_R101, run_python
+from conftest import REPO, SMOKE_R18, SMOKE_R101
 from mmdet3d.registry import DATASETS, HOOKS
 from mmdet3d.structures import CameraInstance3DBoxes
 from mmengine.config import Config
@@ -112,12 +115,17 @@ def test_checkpoint_save_and_resume(tmp_path):
 
 @pytest.mark.slow
 def test_distributed_training_two_cpu_ranks(tmp_path):
+    """tools/dist_train.sh with 2 gloo ranks, from a shell whose PATH has no environment
+    (the script finds the checkout's .venv, or $PYTHON)."""
     work = tmp_path / 'ddp'
-    run_python(['-m', 'torch.distributed.run', '--nproc_per_node=2', '--master_port=29731',
-                'tools/train.py', SMOKE_R18, '--launcher', 'pytorch', '--work-dir', str(work),
-                '--cfg-options', 'train_cfg.max_iters=2', 'default_hooks.checkpoint.interval=2',
-                'default_hooks.logger.interval=1'],
-               timeout=600, env=dict(OMP_NUM_THREADS='1'))
+    env = dict(os.environ, OMP_NUM_THREADS='1', PORT='29731', PATH='/usr/bin:/bin',
+               PYTHON=sys.executable if not osp.isdir(osp.join(REPO, '.venv')) else '')
+    proc = subprocess.run(
+        ['bash', 'tools/dist_train.sh', SMOKE_R18, '2', '--work-dir', str(work),
+         '--cfg-options', 'train_cfg.max_iters=2', 'default_hooks.checkpoint.interval=2',
+         'default_hooks.logger.interval=1'],
+        cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-4000:]
     assert (work / 'iter_2.pth').is_file()
     logs = glob.glob(osp.join(str(work), '*', '*.log'))
     assert logs
