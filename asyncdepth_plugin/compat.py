@@ -40,6 +40,12 @@ def load_trusted_local_checkpoint(filename, map_location=None):
     return torch.load(filename, map_location=map_location, weights_only=False)
 
 
+def load_from_local_trusted(filename, map_location=None):
+    """The scheme loader registered with mmengine: :func:`load_trusted_local_checkpoint`.
+    (mmengine logs a loader by its name past ``load_from_``: "by local_trusted backend")."""
+    return load_trusted_local_checkpoint(filename, map_location)
+
+
 @MODEL_WRAPPERS.register_module()
 class AnyDeviceDistributedDataParallel(MMDistributedDataParallel):
     """``MMDistributedDataParallel`` that also wraps a module living on the CPU.
@@ -123,7 +129,6 @@ def apply_all():
     global _applied
     if _applied:
         return
-    CheckpointLoader.register_scheme(prefixes='', loader=load_trusted_local_checkpoint,
-                                     force=True)
+    CheckpointLoader.register_scheme(prefixes='', loader=load_from_local_trusted, force=True)
     register_config_package()
     _applied = True

@@ -22,6 +22,8 @@ def main(argv=None):
     parser.add_argument('--preview', action='store_true', help='also write PNGs in OUT/preview')
     parser.add_argument('--no-progress', action='store_true')
     args = parser.parse_args(argv)
+    if args.seed < 0:
+        parser.error(f'--seed must be >= 0, got {args.seed}')
     try:
         summary = generate_dataset(args.out, preset=args.preset, fmt=args.format,
                                    seed=args.seed, overwrite=args.overwrite,

@@ -39,7 +39,8 @@ def load_lidar_bin(path, num_cols, on_truncated='pad'):
         msg = (f'LiDAR file {path!r} is truncated: {raw.size} floats is not a multiple of '
                f'{num_cols}')
         if on_truncated == 'error':
-            raise ValueError(msg + " (set on_truncated='pad' or 'trim' to read it)")
+            raise ValueError(msg + ' (to read it anyway: tools/create_data.py --on-truncated '
+                             "pad or trim; in Python, on_truncated='pad' or 'trim')")
         warnings.warn(f'{msg}; {"zero-padding" if on_truncated == "pad" else "dropping"} '
                       'the last point', TruncatedLidarFileWarning, stacklevel=2)
         if on_truncated == 'pad':

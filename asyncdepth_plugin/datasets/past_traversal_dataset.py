@@ -22,6 +22,9 @@ from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
 
 __all__ = ['PastTraversalDataset', 'LyftResplitDataset', 'Ithaca365Dataset']
 
+# image loaders that read exactly one camera per sample
+_MONO_LOADERS = ('LoadImageFromFileMono3D', 'mmdet3d.LoadImageFromFileMono3D')
+
 
 class PastTraversalDataset(Det3DDataset):
     """Base of the AsyncDepth datasets.
@@ -38,6 +41,12 @@ class PastTraversalDataset(Det3DDataset):
         if load_type not in ('frame_based', 'mv_image_based'):
             raise ValueError(f"load_type must be 'frame_based' or 'mv_image_based', got "
                              f'{load_type!r}')
+        mono = [t.get('type') for t in kwargs.get('pipeline') or []
+                if isinstance(t, dict) and t.get('type') in _MONO_LOADERS]
+        if load_type == 'frame_based' and mono:
+            raise ValueError(f"{mono[0]} loads one camera per sample (monocular detectors such "
+                             "as FCOS3D, SMOKE): use load_type='mv_image_based'; "
+                             "'frame_based' gives every camera of a frame (Lift-Splat)")
         self.load_type = load_type
         self._store_arg = traversal_store
         kwargs.setdefault('modality', dict(use_lidar=True, use_camera=True))

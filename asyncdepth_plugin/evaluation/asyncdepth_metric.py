@@ -84,6 +84,13 @@ class AsyncDepthDetMetric(BaseMetric):
         self.plot_curves = plot_curves
         self.method_name = method_name
         self._warned_no_token = False
+        if visible_camera is not None and ann_file is not None and osp.isfile(ann_file):
+            # checked now, not after the whole test loop
+            frames = load(ann_file)['data_list']
+            cams = sorted(frames[0].get('images', {})) if frames else []
+            if frames and visible_camera not in cams:
+                raise KeyError(f'visible_camera {visible_camera!r} is not a camera of '
+                               f'{ann_file} (its cameras: {", ".join(cams) or "none"})')
 
     # ------------------------------------------------------------------ collection
     def process(self, data_batch, data_samples):

@@ -100,6 +100,8 @@ def generate_dataset(out_dir, preset='tiny', fmt='lyft', seed=0, overwrite=False
         raise ValueError(f"format must be 'lyft' or 'ithaca365', got {fmt!r}")
     if workers < 1:
         raise ValueError(f'workers must be >= 1, got {workers}')
+    if int(seed) != seed or seed < 0:
+        raise ValueError(f'seed must be an integer >= 0, got {seed!r}')
     out_dir = check_out_dir(out_dir, overwrite)
     start = time.time()
     work = begin_partial(out_dir, dict(preset=asdict(p), fmt=fmt, seed=int(seed),

@@ -23,13 +23,30 @@ __all__ = ['sensor_poses', 'frame_info', 'global_boxes_of']
 
 
 def sensor_poses(db, sd_token):
-    """(sensor2ego, ego2global) 4x4 of a sample_data, and the row itself."""
+    """(sensor2ego, ego2global) 4x4 of a sample_data, and the row itself.
+
+    Raises:
+        ValueError: for a non-finite translation or rotation, naming the table, the row,
+            the sample_data and its scene.
+    """
     sd = db.get('sample_data', sd_token)
     cs = db.get('calibrated_sensor', sd['calibrated_sensor_token'])
     pose = db.get('ego_pose', sd['ego_pose_token'])
-    s2e = transform_matrix(cs['translation'], Quaternion(cs['rotation']))
-    e2g = transform_matrix(pose['translation'], Quaternion(pose['rotation']))
-    return s2e, e2g, sd, cs
+    return _transform(db, 'calibrated_sensor', cs, sd), _transform(db, 'ego_pose', pose, sd), \
+        sd, cs
+
+
+def _transform(db, table, row, sd):
+    values = np.asarray(list(row['translation']) + list(row['rotation']), dtype=np.float64)
+    if not np.isfinite(values).all():
+        try:
+            scene = db.get('scene', db.get('sample', sd['sample_token'])['scene_token'])['name']
+        except (KeyError, TypeError):
+            scene = '?'
+        raise ValueError(f'{table} {row.get("token")}: non-finite translation / rotation '
+                         f'{row["translation"]} / {row["rotation"]} (sample_data {sd["token"]}'
+                         f', scene {scene})')
+    return transform_matrix(row['translation'], Quaternion(row['rotation']))
 
 
 def global_boxes_of(db, sample):

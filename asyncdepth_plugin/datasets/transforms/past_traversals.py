@@ -8,9 +8,16 @@ import numpy as np
 from mmcv.transforms import BaseTransform
 from mmdet3d.registry import TRANSFORMS
 
-from ..traversals.store import FrameCache
+from ..traversals.store import FrameCache, StoreError
 
 __all__ = ['LoadPastTraversals', 'PastTraversalNoise']
+
+
+def _sample_name(results):
+    """'sample 12 (frame <token>, CAM_FRONT)' for error messages."""
+    extra = [str(results[k]) for k in ('token', 'cam_name') if results.get(k) is not None]
+    return f'sample {results.get("sample_idx", "?")}' + (f' ({", ".join(extra)})'
+                                                         if extra else '')
 
 
 @TRANSFORMS.register_module()
@@ -78,7 +85,11 @@ class LoadPastTraversals(BaseTransform):
         for trav in chosen:
             parts = []
             for tok in trav['frames']:
-                pts, past2global = self.cache.read(store, tok)
+                try:
+                    pts, past2global = self.cache.read(store, tok)
+                except StoreError as e:
+                    raise StoreError(f'{_sample_name(results)}, past traversal of scene '
+                                     f'{trav.get("scene", "?")}: {e}') from e
                 m = global2cur @ past2global
                 parts.append((pts.astype(np.float64) @ m[:3, :3].T + m[:3, 3]).astype(
                     np.float32))
