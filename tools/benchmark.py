@@ -1,9 +1,11 @@
 """Print the project's benchmarks (ratios against references measured in the same run).
 
-    python tools/benchmark.py [--repeats 5] [--only render|featurizer]
-        [--paper-hw 384 800] [--paper-repeats 2]
+    python tools/benchmark.py [--repeats 5] [--only render|featurizer|pipeline]
+        [--paper-hw 384 800] [--paper-repeats 2] [--data-root DATA]
 
-Figures are for one CPU thread; docs/benchmarks.md records a run.
+Figures are for one CPU thread; docs/benchmarks.md records a run. The pipeline benchmark
+needs a prepared SynthTown world (``--data-root``: the folder holding synthtown-lyft/
+and lyft-resplit/, e.g. work_dirs/demo/data after ``make demo``).
 """
 import argparse
 import os.path as osp
@@ -13,6 +15,7 @@ warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
 
 from asyncdepth_plugin.benchmarks import (  # noqa: E402
     bench_featurizer,
+    bench_pipeline,
     bench_render,
     bench_render_chunks,
 )
@@ -54,14 +57,37 @@ def print_featurizer(name, config, hw, repeats, featurizer=None):
           f"{f['with']['peak_mb'] - f['without']['peak_mb']:+.0f} MB")
 
 
+def print_pipeline(data_root, num_samples):
+    p = bench_pipeline(SYNTHTOWN, data_root, num_samples=num_samples, featurizer='compact')
+    print(f"training pipeline, SynthTown AsyncDepth config (step: the compact depth branch), "
+          f"{p['samples']} shuffled camera "
+          f"samples of {p['dataset_samples']}, 1 thread, per sample:")
+    for key, name in (('baseline_ms', 'baseline (images only)'),
+                      ('uncached_ms', 'AsyncDepth, cache off'),
+                      ('cold_ms', 'AsyncDepth, cache, 1st pass'),
+                      ('warm_ms', 'AsyncDepth, cache, 2nd pass')):
+        print(f"  {name + ':':30s} {p[key]:6.1f} ms ({1000 / p[key]:6.1f} samples/s)")
+    batch = p['batch_size'] * p['warm_ms']
+    print(f"  cache: {p['cache_hit_rate']:.0%} hits on the 2nd pass, {p['cache_mb']:.0f} MB; "
+          f"2nd pass {p['uncached_ms'] / p['warm_ms']:.2f}x faster than cache off")
+    print(f"  one training step (batch {p['batch_size']}, {p['threads']} threads): "
+          f"{p['step_ms']:.0f} ms; loading its batch (cache warm, one worker) "
+          f"{batch:.0f} ms = {100 * batch / p['step_ms']:.0f} % of it "
+          f"(cache off: {100 * p['batch_size'] * p['uncached_ms'] / p['step_ms']:.0f} %)")
+
+
 if __name__ == '__main__':
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--repeats', type=int, default=5)
-    parser.add_argument('--only', choices=('render', 'featurizer'))
+    parser.add_argument('--only', choices=('render', 'featurizer', 'pipeline'))
+    parser.add_argument('--data-root', help='prepared SynthTown world (pipeline benchmark)')
+    parser.add_argument('--samples', type=int, default=120, help='pipeline benchmark')
     parser.add_argument('--paper-hw', type=int, nargs=2, default=(384, 800),
                         help='input of the paper-sized (R101-DCN) featurizer run')
     parser.add_argument('--paper-repeats', type=int, default=2)
     a = parser.parse_args()
+    if a.only == 'pipeline' and not a.data_root:
+        parser.error('--only pipeline needs --data-root')
     if a.only in (None, 'render'):
         print_render(a.repeats)
     if a.only in (None, 'featurizer'):
@@ -72,3 +98,5 @@ if __name__ == '__main__':
                              'one half-width R18 + FPN)', SYNTHTOWN, hw, a.repeats, 'compact')
         print_featurizer('paper-sized config (R101-caffe-DCN image backbone, R18 + FPN '
                          'depth branch)', PAPER, tuple(a.paper_hw), a.paper_repeats)
+    if a.only in (None, 'pipeline') and a.data_root:
+        print_pipeline(a.data_root, a.samples)
