@@ -22,7 +22,11 @@ def main(argv=None):
     parser.add_argument('--offsets', type=float, nargs='+',
                         help='along-road offsets in m (Lyft: 0 -20 20; Ithaca365: 0 10 20; '
                         'the authors\' Ithaca365 configs: 0 20 40)')
-    parser.add_argument('--min-traversals', type=int, default=2)
+    parser.add_argument('--split', choices=['geographic', 'date', 'none'],
+                        help="Lyft: 'geographic' (default, the re-split); Ithaca365: 'date' "
+                        "(default); 'none': one info file (*_infos_all.pkl) with every frame")
+    parser.add_argument('--min-traversals', type=int, default=2,
+                        help='samples with fewer are dropped (0: keep all, traversals masked)')
     parser.add_argument('--max-candidates', type=int)
     parser.add_argument('--workers', type=int, default=1)
     parser.add_argument('--step', type=float, default=0.01, help='store quantisation (m)')
@@ -43,6 +47,10 @@ def main(argv=None):
                   overwrite=a.overwrite)
     if a.offsets:
         common['offsets'] = tuple(a.offsets)
+    if a.split is not None:
+        if a.split == {'lyft': 'date', 'ithaca365': 'geographic'}[a.dataset]:
+            parser.error(f'--split {a.split} is not a split of {a.dataset}')
+        common['split'] = a.split
     if a.max_candidates:
         common['max_candidates'] = a.max_candidates
     try:

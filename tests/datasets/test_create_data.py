@@ -1,6 +1,7 @@
 """tools/create_data.py on SynthTown tiny: splits, traversal index, store, boxes, bad input."""
 import glob
 import hashlib
+import json
 import os
 import os.path as osp
 import shutil
@@ -12,6 +13,7 @@ import pytest
 from conftest import run_python
 from lyft_dataset_sdk.lyftdataset import LyftDataset
 from mmdet3d.registry import DATASETS
+from mmengine.registry import init_default_scope
 from pyquaternion import Quaternion
 
 from asyncdepth_plugin.datasets import Ithaca365Tables, load_lidar_bin
@@ -268,3 +270,75 @@ def test_a_bad_out_is_named_before_any_work(synthtown_lyft, tmp_path):
         assert proc.returncode == 2 and 'Traceback' not in proc.stderr
         assert 'create_data: error: ' in proc.stderr and what in proc.stderr
         assert str(out) in proc.stderr and 'infos' not in proc.stderr   # no bar: no work
+
+
+def _tables_copy(synthtown_lyft, tmp_path, table, edit):
+    """A hard-linked copy of the tiny Lyft tree with one table rewritten by ``edit``."""
+    copy = tmp_path / 'lyft'
+    subprocess.run(['cp', '-al', synthtown_lyft[0], str(copy)], check=True)
+    path = copy / 'v1.01-train' / 'v1.01-train' / f'{table}.json'
+    rows = json.loads(path.read_text())
+    edit(rows)
+    os.remove(path)                                 # a hard link: do not edit the original
+    path.write_text(json.dumps(rows))
+    return str(copy), rows
+
+
+def test_a_broken_sample_chain_names_scene_table_and_token(synthtown_lyft, tmp_path):
+    root, rows = _tables_copy(synthtown_lyft, tmp_path, 'scene',
+                              lambda rows: rows[1].update(first_sample_token='f' * 64))
+    proc = run_python(['tools/create_data.py', 'lyft', '--root', root, '--out',
+                       str(tmp_path / 'out'), '--no-progress'], timeout=300, check=False)
+    assert proc.returncode == 2 and 'Traceback' not in proc.stderr
+    assert (f"scene {rows[1]['name']} ({rows[1]['token']}): sample {'f' * 64} (its "
+            'first_sample_token) is not in the sample table') in proc.stderr
+    assert not (tmp_path / 'out').exists()
+
+
+def test_the_filter_that_emptied_the_tree_is_named(synthtown_lyft, tmp_path):
+    def wide(rows):
+        for r in rows:
+            if r.get('width'):
+                r['width'] = 1920
+    root, _ = _tables_copy(synthtown_lyft, tmp_path, 'sample_data', wide)
+    with pytest.raises(ValueError, match=r'no scene left.*by "1920-wide cameras" '
+                                         r'\(--keep-1920 keeps them\)'):
+        create_lyft(root, str(tmp_path / 'out'), progress=False)
+
+
+def test_split_none_keeps_every_frame_of_a_drive_in_one_file(synthtown_lyft, lyft_db, tmp_path):
+    out = str(tmp_path / 'out')
+    proc = run_python(['tools/create_data.py', 'lyft', '--root', synthtown_lyft[0], '--out',
+                       out, '--split', 'none', '--min-traversals', '0', '--no-progress'],
+                      timeout=300)
+    assert sorted(f for f in os.listdir(out) if f.endswith('.pkl')) == ['lyft_infos_all.pkl']
+    data = infos(out, 'lyft', 'all')
+    assert len(data['data_list']) == len(lyft_db.sample)          # every frame of the tree
+    assert {x['token'] for x in data['data_list']} == {s['token'] for s in lyft_db.sample}
+    empty = [x for x in data['data_list'] if not x['past_traversals']]
+    assert empty and len(empty) < len(data['data_list'])         # kept, with no history
+    summary = json.loads(proc.stdout[proc.stdout.index('{'):])
+    assert summary['splits']['all']['kept'] == len(data['data_list'])
+    # the frames without history load as masked traversals
+    init_default_scope('mmdet3d')
+    ds = DATASETS.build(dict(type='LyftResplitDataset', data_root=osp.join(
+        synthtown_lyft[0], 'v1.01-train'), ann_file=osp.join(out, 'lyft_infos_all.pkl'),
+        pipeline=[dict(type='LoadPastTraversals', num_traversals=2)], test_mode=True))
+    idx = next(i for i, x in enumerate(data['data_list']) if not x['past_traversals'])
+    assert ds[idx]['past_mask'].tolist() == [False, False]
+    bad = run_python(['tools/create_data.py', 'lyft', '--root', synthtown_lyft[0], '--out',
+                      str(tmp_path / 'o2'), '--split', 'date'], timeout=120, check=False)
+    assert bad.returncode == 2 and '--split date is not a split of lyft' in bad.stderr
+
+
+def test_ithaca_split_none_keeps_every_accurate_frame(synthtown_ithaca, tmp_path):
+    root, out = synthtown_ithaca[0], str(tmp_path / 'out')
+    from asyncdepth_plugin.datasets.converters import create_ithaca365
+    summary = create_ithaca365(root, out, split='none', min_traversals=0, progress=False)
+    db = Ithaca365Tables(root)
+    accurate = [s for s in db.sample if db.is_accurate(db.lidar_of(s))]
+    data = infos(out, 'ithaca365', 'all')
+    assert len(data['data_list']) == len(accurate) == summary['splits']['all']['kept']
+    assert data['metainfo']['split'] == 'all'
+    with pytest.raises(ValueError, match='need the date split'):
+        create_ithaca365(root, str(tmp_path / 'o2'), split='none', test_dates=['x'])

@@ -44,7 +44,13 @@ PAPER_BYTES_PER_KM_TRAVERSAL = 13.49e9 / (15 * 1.609344) / 5
 def _scene_samples(db, scene):
     out, tok = [], scene['first_sample_token']
     while tok:
-        out.append(db.get('sample', tok))
+        try:
+            out.append(db.get('sample', tok))
+        except KeyError:
+            via = ('its first_sample_token' if not out else
+                   f'the next of sample {out[-1]["token"]}')
+            raise ValueError(f'scene {scene.get("name")} ({scene.get("token")}): sample {tok} '
+                             f'({via}) is not in the sample table') from None
         tok = out[-1]['next']
     return out
 
@@ -68,12 +74,13 @@ def _remove_orphans(store_dir, tokens):
 
 def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene_samples,
             split_of, index_kwargs, scene_drops, workers, step, on_truncated, progress,
-            extra_meta, work):
-    split_names = ['test', 'train']
+            extra_meta, work, split_names=('test', 'train')):
     for split in split_names:
         if split not in set(split_of.values()):
+            drops = f'; scenes dropped before the split: {dict(scene_drops)}' if scene_drops \
+                else ''
             raise ValueError(f'{name}: the {split!r} split is empty (no scene assigned to '
-                             f'it; check the split settings {extra_meta})')
+                             f'it; check the split settings {extra_meta}){drops}')
     index, dropped = build_traversal_index(frames, **index_kwargs)
     # frames of scenes dropped before any split (crossing the cut, 1920-px cameras)
     summary = dict(dataset=name, splits={}, offsets=list(index_kwargs['offsets']),
@@ -142,7 +149,8 @@ def _storage_figures(jobs, store_dir, index, frames, num_cols):
     from ..traversals.store import frame_path
     size = {t: osp.getsize(frame_path(store_dir, t)) for t, _, _ in jobs}
     raw = {t: osp.getsize(p) for t, p, _ in jobs}
-    frames_per_sample = 5 * len(next(iter(index.values()))[0]['frames']) if index else 0
+    first = next((t for travs in index.values() for t in travs), None)
+    frames_per_sample = 5 * len(first['frames']) if first else 0
     mean_frame = float(np.mean(list(size.values()))) if size else 0.0
     mean_raw = float(np.mean(list(raw.values()))) if raw else 0.0
     out = dict(frames_per_sample_5_traversals=frames_per_sample,
@@ -172,10 +180,14 @@ def _storage_figures(jobs, store_dir, index, frames, num_cols):
 
 def create_lyft(root, out_dir, cut_y=1000.0, exclude_1920=True, offsets=(0.0, -20.0, 20.0),
                 min_traversals=2, max_candidates=None, max_dist=3.0, offset_tolerance=3.0,
-                workers=1, step=0.01, on_truncated='pad', progress=True, overwrite=False):
+                workers=1, step=0.01, on_truncated='pad', progress=True, overwrite=False,
+                split='geographic'):
     """Lyft L5 (``root/v1.01-train``) with the geographic re-split.
 
     Args:
+        split (str): 'geographic' (the re-split: ``lyft_infos_{train,test}.pkl``) or
+            'none': every kept scene in one ``lyft_infos_all.pkl``, history from any
+            scene (a drive of your own, an excerpt).
         overwrite (bool): Replace a non-empty ``out_dir`` (once the new output is
             complete). Without it a non-empty ``out_dir`` is refused before any work.
 
@@ -188,8 +200,10 @@ def create_lyft(root, out_dir, cut_y=1000.0, exclude_1920=True, offsets=(0.0, -2
     if not osp.isdir(table_dir):
         raise FileNotFoundError(f'Lyft tables {table_dir!r} not found (expected '
                                 'ROOT/v1.01-train/v1.01-train/*.json)')
+    if split not in ('geographic', 'none'):
+        raise ValueError(f"Lyft split must be 'geographic' or 'none', got {split!r}")
     out_dir, work = _begin('lyft', root, table_dir, out_dir, overwrite, dict(
-        cut_y=cut_y, exclude_1920=exclude_1920, offsets=offsets,
+        split=split, cut_y=cut_y, exclude_1920=exclude_1920, offsets=offsets,
         min_traversals=min_traversals, max_candidates=max_candidates, max_dist=max_dist,
         offset_tolerance=offset_tolerance, step=step, on_truncated=on_truncated))
     db = LyftDataset(data_path=data_root, json_path=table_dir, verbose=False)
@@ -203,33 +217,41 @@ def create_lyft(root, out_dir, cut_y=1000.0, exclude_1920=True, offsets=(0.0, -2
             continue
         xys = [sensor_poses(db, s['data']['LIDAR_TOP'])[1][:2, 3].copy() for s in samples]
         ys = [xy[1] for xy in xys]
-        if min(ys) >= cut_y:
-            split = 'train'
+        if split == 'none':
+            part = 'all'
+        elif min(ys) >= cut_y:
+            part = 'train'
         elif max(ys) < cut_y:
-            split = 'test'
+            part = 'test'
         else:
             scene_drops['scene crosses the cut'] += len(samples)
             continue
-        split_of[scene['name']] = split
+        split_of[scene['name']] = part
         scene_samples[scene['name']] = samples
         for k, (s, xy) in enumerate(zip(samples, xys)):
             frames.append(TraversalFrame(token=s['data']['LIDAR_TOP'], scene=scene['name'],
-                                         order=k, xy=xy, split=split))
+                                         order=k, xy=xy, split=part))
     if not frames:
-        raise ValueError(f'Lyft {root}: no scene lies wholly on one side of y = {cut_y}')
+        hint = {'1920-wide cameras': '--keep-1920 keeps them',
+                'scene crosses the cut': '--cut-y moves the cut, --split none keeps all'}
+        raise ValueError(f'Lyft {root}: no scene left after the filters; frames dropped: '
+                         + ', '.join(f'{n} by "{r}" ({hint[r]})' for r, n in scene_drops.items())
+                         if scene_drops else f'Lyft {root}: the scene table is empty')
     return _finish(db, 'lyft', data_root, out_dir, LYFT_CLASSES, LYFT_CAMERAS, 5, frames,
                    scene_samples, split_of,
                    dict(offsets=tuple(offsets), max_dist=max_dist,
                         offset_tolerance=offset_tolerance, max_candidates=max_candidates,
                         min_traversals=min_traversals, rank_by='distance'),
                    scene_drops, workers, step, on_truncated, progress,
-                   dict(cut_y=cut_y, exclude_1920=exclude_1920), work)
+                   dict(cut_y=cut_y, exclude_1920=exclude_1920, split_rule=split), work,
+                   ('all', ) if split == 'none' else ('test', 'train'))
 
 
 def create_ithaca365(root, out_dir, test_dates=None, train_dates=None,
                      offsets=(0.0, 10.0, 20.0), min_traversals=2, max_candidates=20,
                      max_dist=3.0, offset_tolerance=3.0, ignored_history_dates=(), workers=1,
-                     step=0.01, on_truncated='pad', progress=True, overwrite=False):
+                     step=0.01, on_truncated='pad', progress=True, overwrite=False,
+                     split='date'):
     """Ithaca365 (``root/v1.1``) with a date-based split.
 
     Args:
@@ -237,36 +259,46 @@ def create_ithaca365(root, out_dir, test_dates=None, train_dates=None,
             default: the latest quarter of the dates.
         train_dates (Sequence[str], optional): Train dates; default: all the others.
         overwrite (bool): Replace a non-empty ``out_dir``; see :func:`create_lyft`.
+        split (str): 'date' (``ithaca365_infos_{train,test}.pkl``) or 'none': every scene
+            in one ``ithaca365_infos_all.pkl``, history from any scene (no dates given).
 
     Returns:
         dict: The summary (also written to ``out_dir/summary.json``).
     """
     from ..ithaca365_tables import Ithaca365Tables
+    if split not in ('date', 'none'):
+        raise ValueError(f"Ithaca365 split must be 'date' or 'none', got {split!r}")
+    if split == 'none' and (test_dates or train_dates):
+        raise ValueError('Ithaca365: --test-dates / --train-dates need the date split, not '
+                         '--split none')
     check_out_dir(out_dir, overwrite)               # before the tables are read
     db = Ithaca365Tables(root)
     out_dir, work = _begin('ithaca365', root, db.table_dir, out_dir, overwrite, dict(
-        test_dates=test_dates, train_dates=train_dates, offsets=offsets,
+        split=split, test_dates=test_dates, train_dates=train_dates, offsets=offsets,
         min_traversals=min_traversals, max_candidates=max_candidates, max_dist=max_dist,
         offset_tolerance=offset_tolerance, ignored_history_dates=ignored_history_dates,
         step=step, on_truncated=on_truncated))
     dates = sorted(s['name'] for s in db.scene)
-    if test_dates is None:
-        test_dates = dates[len(dates) - max(1, len(dates) // 4):]
-    train_dates = [d for d in dates if d not in set(test_dates)] if train_dates is None \
-        else list(train_dates)
-    for what, chosen in (('test', test_dates), ('train', train_dates)):
-        missing = sorted(set(chosen) - set(dates))
-        if missing:
-            raise ValueError(f'Ithaca365 {root}: {what} dates {missing} are not scenes')
-        if not chosen:
-            raise ValueError(f'Ithaca365 {root}: the {what} split is empty')
-    split_of = {d: 'train' for d in train_dates}
-    split_of.update({d: 'test' for d in test_dates})
+    if split == 'none':
+        split_of, test_dates, train_dates = {d: 'all' for d in dates}, [], []
+    else:
+        if test_dates is None:
+            test_dates = dates[len(dates) - max(1, len(dates) // 4):]
+        train_dates = [d for d in dates if d not in set(test_dates)] if train_dates is None \
+            else list(train_dates)
+        for what, chosen in (('test', test_dates), ('train', train_dates)):
+            missing = sorted(set(chosen) - set(dates))
+            if missing:
+                raise ValueError(f'Ithaca365 {root}: {what} dates {missing} are not scenes')
+            if not chosen:
+                raise ValueError(f'Ithaca365 {root}: the {what} split is empty')
+        split_of = {d: 'train' for d in train_dates}
+        split_of.update({d: 'test' for d in test_dates})
     scene_samples, frames = {}, []
     for scene in db.scene:
         if scene['name'] not in split_of:
             continue
-        split = split_of[scene['name']]
+        part = split_of[scene['name']]
         samples = _scene_samples(db, scene)
         scene_samples[scene['name']] = samples
         for k, s in enumerate(samples):
@@ -274,7 +306,7 @@ def create_ithaca365(root, out_dir, test_dates=None, train_dates=None,
             accurate = db.is_accurate(sd)
             _, e2g, _, _ = sensor_poses(db, sd['token'])
             frames.append(TraversalFrame(token=sd['token'], scene=scene['name'], order=k,
-                                         xy=e2g[:2, 3].copy(), split=split,
+                                         xy=e2g[:2, 3].copy(), split=part,
                                          location=sd.get('location_token'),
                                          hgt_stdev=db.hgt_stdev(sd), accurate=accurate))
     summary = _finish(db, 'ithaca365', root, out_dir, ITHACA_CLASSES, ITHACA_CAMERAS, 4,
@@ -283,9 +315,11 @@ def create_ithaca365(root, out_dir, test_dates=None, train_dates=None,
                            offset_tolerance=offset_tolerance, max_candidates=max_candidates,
                            min_traversals=min_traversals, rank_by='hgt_stdev',
                            location_based=True,
-                           history_splits={'train': ['train'], 'test': ['train', 'test']},
+                           history_splits={'train': ['train'], 'test': ['train', 'test'],
+                                           'all': ['all']},
                            excluded_history_scenes=tuple(ignored_history_dates)),
                       {}, workers, step, on_truncated,
-                      progress, dict(test_dates=list(test_dates), train_dates=train_dates),
-                      work)
+                      progress, dict(test_dates=list(test_dates), train_dates=train_dates,
+                                     split_rule=split),
+                      work, ('all', ) if split == 'none' else ('test', 'train'))
     return summary

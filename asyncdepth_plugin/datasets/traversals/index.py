@@ -85,7 +85,8 @@ def build_traversal_index(frames, offsets, max_dist=3.0, offset_tolerance=3.0,
         max_dist (float): Closest-frame distance limit (m). Defaults to 3.
         offset_tolerance (float): Largest |distance - |offset|| accepted (m).
         max_candidates (int, optional): Keep at most this many traversals per sample.
-        min_traversals (int): Samples with fewer valid traversals are not indexed.
+        min_traversals (int): Samples with fewer valid traversals are not indexed (0: every
+            accurate frame is, with an empty list where it has no traversal).
         history_splits (dict[str, Sequence[str]], optional): For a sample's split, the
             splits its history may come from. Defaults to the same split only.
         location_based (bool): Candidates by shared ``location`` token (Ithaca365).
@@ -161,10 +162,8 @@ def build_traversal_index(frames, offsets, max_dist=3.0, offset_tolerance=3.0,
             trav.sort(key=key)
             if max_candidates is not None:
                 trav = trav[:max_candidates]
-            if not trav:
-                dropped['no traversal'] += 1
-            elif len(trav) < min_traversals:
-                dropped['too few traversals'] += 1
+            if len(trav) < min_traversals:
+                dropped['no traversal' if not trav else 'too few traversals'] += 1
             else:
-                index[f.token] = trav
+                index[f.token] = trav             # with min_traversals 0, maybe empty
     return index, dropped
