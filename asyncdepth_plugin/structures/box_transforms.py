@@ -13,9 +13,13 @@ __all__ = ['transform_lidar_boxes']
 def transform_lidar_boxes(boxes, src2dst):
     """Express boxes given in frame ``src`` in frame ``dst``.
 
-    The centre is transformed as a point; the yaw becomes the heading of the transformed
-    length axis, projected onto the dst ground plane (frames differing by pitch or roll
-    tilt a box; its footprint heading is what survives). Sizes are unchanged.
+    The gravity centre (the annotated centre: the bottom centre + h/2 along src's z) is
+    transformed as a point, and the returned bottom centre is h/2 below it along dst's z,
+    so the box keeps its centre in every frame even when the frames differ by pitch or
+    roll (mmdet3d's converters do the same: LiDAR boxes from annotated centres with
+    origin (0.5, 0.5, 0.5)). The yaw becomes the heading of the transformed length axis,
+    projected onto the dst ground plane (for a box rotation Rz(yaw) Ry(pitch) Rx(roll),
+    exactly its yaw). Sizes are unchanged.
 
     Args:
         boxes (np.ndarray): (N, D) boxes in ``src``, D >= 7.
@@ -31,7 +35,10 @@ def transform_lidar_boxes(boxes, src2dst):
     if rt.shape != (4, 4):
         raise ValueError(f'src2dst must be (4, 4), got shape {rt.shape}')
     out = boxes.copy()
-    out[:, :3] = boxes[:, :3] @ rt[:3, :3].T + rt[:3, 3]
+    centre = boxes[:, :3].copy()
+    centre[:, 2] += boxes[:, 5] / 2
+    out[:, :3] = centre @ rt[:3, :3].T + rt[:3, 3]
+    out[:, 2] -= boxes[:, 5] / 2
     heading = np.stack([np.cos(boxes[:, 6]), np.sin(boxes[:, 6]), np.zeros(len(boxes))], 1)
     heading = heading @ rt[:3, :3].T
     out[:, 6] = np.arctan2(heading[:, 1], heading[:, 0])

@@ -69,6 +69,25 @@ def test_transform_lidar_boxes_round_trip_and_yaw():
         transform_lidar_boxes(np.zeros((2, 5)), lidar2ego)
 
 
+def test_a_tilted_frame_keeps_the_annotated_centre():
+    """A LiDAR tilted 3 degrees against the ground (as the real LIDAR_TOP): the box's
+    gravity centre moves as a point; the bottom is h/2 below it along the new z."""
+    from pyquaternion import Quaternion
+    tilt = Quaternion(axis=[1.0, 0.3, 0.0], degrees=3.0).rotation_matrix
+    lidar2global = np.eye(4)
+    lidar2global[:3, :3] = tilt @ rot_z(2.0)
+    lidar2global[:3, 3] = [100.0, -40.0, 2.0]
+    centre_g = np.array([130.0, -35.0, 1.2])
+    box_g = np.array([[*centre_g[:2], centre_g[2] - 0.75, 4.0, 2.0, 1.5, 0.4]])
+    box_l = transform_lidar_boxes(box_g, np.linalg.inv(lidar2global))
+    centre_l = np.linalg.inv(lidar2global) @ np.append(centre_g, 1.0)
+    gravity = LiDARInstance3DBoxes(torch.tensor(box_l)).gravity_center.numpy()[0]
+    np.testing.assert_allclose(gravity, centre_l[:3], atol=1e-6)
+    # back to global: the same box
+    np.testing.assert_allclose(transform_lidar_boxes(box_l, lidar2global)[0, :6],
+                               box_g[0, :6], atol=1e-9)
+
+
 def test_merge_removes_cross_camera_duplicates_per_class():
     car = CameraInstance3DBoxes(torch.tensor([[0.0, 1.5, 20.0, 4.0, 1.5, 1.8, 0.0]]))
     # the same car seen by a second camera yawed 30 degrees: express it in that camera
