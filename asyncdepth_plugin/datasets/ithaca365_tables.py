@@ -91,13 +91,23 @@ class Ithaca365Tables:
         return self.get('sample_data', sample['data']['LIDAR_TOP'])
 
     @staticmethod
-    def is_accurate(sample_data):
-        """Whether the frame's localisation is accurate (bestpos pos_type >= 56)."""
-        return sample_data['bestpos']['field']['pos_type']['type'] >= ACCURATE_POS_TYPE
+    def _bestpos(sample_data, key):
+        """A field of the NovAtel ``bestpos`` record: flat keys, as the devkit reads them
+        (``sd['bestpos']['field.pos_type.type']``)."""
+        try:
+            return sample_data['bestpos'][key]
+        except (KeyError, TypeError):
+            raise KeyError(f'sample_data {sample_data.get("token")}: no bestpos field {key!r} '
+                           f'(has: {sorted(sample_data.get("bestpos") or {})})') from None
 
-    @staticmethod
-    def hgt_stdev(sample_data):
-        return float(sample_data['bestpos']['field']['hgt_stdev'])
+    @classmethod
+    def is_accurate(cls, sample_data):
+        """Whether the frame's localisation is accurate (bestpos pos_type >= 56)."""
+        return cls._bestpos(sample_data, 'field.pos_type.type') >= ACCURATE_POS_TYPE
+
+    @classmethod
+    def hgt_stdev(cls, sample_data):
+        return float(cls._bestpos(sample_data, 'field.hgt_stdev'))
 
     def lidar_frames_at(self, location_token):
         """LIDAR_TOP sample_data tokens of every drive's frame at a location."""

@@ -55,6 +55,12 @@ class AsyncDepthDetMetric(BaseMetric):
             of monocular predictions. Defaults to the authors' (0.05, 0.01, 500).
         visible_camera (str, optional): Keep only ground truth and predictions visible in
             this camera (Ithaca365: 'cam0'). Defaults to None.
+        min_gt_lidar_pts (int): Ground truth with fewer LiDAR points (``num_lidar_pts``
+            of the info file; tools/create_data.py computes it from the keyframe sweep
+            where the tables have none) is not evaluated. Defaults to 1: boxes without
+            points are left out, as the nuScenes devkit (and the authors' evaluation, built
+            on it) does. Unknown counts (-1, from other converters) are evaluated, with a
+            logged warning.
         only_accurate_localization (bool): Skip frames whose info says
             ``accurate_localization: False`` (Ithaca365). Defaults to False.
         output_dir (str, optional): Where metrics.json / metrics.md / PR curves go.
@@ -71,19 +77,20 @@ class AsyncDepthDetMetric(BaseMetric):
                  camera_merge=dict(nms_thr=0.05, score_thr=0.01, max_num=500),
                  visible_camera=None, only_accurate_localization=False, output_dir=None,
                  plot_curves=True, method_name='this run', collect_device='cpu',
-                 prefix=None):
+                 prefix=None, min_gt_lidar_pts=1):
         super().__init__(collect_device=collect_device, prefix=prefix)
         self.ann_file = ann_file
         self.eval_kwargs = dict(dist_ths=tuple(dist_ths), dist_th_tp=dist_th_tp,
                                 ranges=tuple(tuple(r) for r in ranges),
-                                main_range=main_range, empty_class=empty_class)
+                                main_range=main_range, empty_class=empty_class,
+                                min_gt_points=int(min_gt_lidar_pts))
         self.camera_merge = dict(camera_merge)
         self.visible_camera = visible_camera
         self.only_accurate_localization = only_accurate_localization
         self.output_dir = output_dir
         self.plot_curves = plot_curves
         self.method_name = method_name
-        self._warned_no_token = False
+        self._warned_no_token = self._warned_unknown_pts = False
         if visible_camera is not None and ann_file is not None and osp.isfile(ann_file):
             # checked now, not after the whole test loop
             frames = load(ann_file)['data_list']
@@ -150,7 +157,13 @@ class AsyncDepthDetMetric(BaseMetric):
         fb = FrameBoxes(token=str(info['sample_idx']), centers=ego.gravity_center.numpy(),
                         sizes=boxes[:, 3:6], yaws=boxes[:, 6],
                         labels=[i['bbox_label_3d'] for i in inst],
-                        num_pts=[int(i.get('num_lidar_pts', 1)) for i in inst])
+                        num_pts=[int(i.get('num_lidar_pts', -1)) for i in inst])
+        if (fb.num_pts < 0).any() and not self._warned_unknown_pts:
+            print_log(f'AsyncDepthDetMetric: {self.ann_file} has boxes without a LiDAR point '
+                      'count (num_lidar_pts -1 or absent); they are evaluated whatever their '
+                      'points (re-run tools/create_data.py, which computes the counts)',
+                      logger='current', level=logging.WARNING)
+            self._warned_unknown_pts = True
         return fb.select(keep(ego)) if keep is not None else fb
 
     def _pred_frame(self, token, parts, lidar2ego, num_classes, keep):

@@ -7,7 +7,9 @@ Definitions (the paper, and the authors' evaluation code):
 - ATE, ASE, AOE of the matches at the 2 m threshold (nuScenes ``calc_tp``);
 - range buckets [lo, hi) of xy distance from the ego; ground truth AND predictions are
   both filtered by range before matching, each bucket evaluated on its own;
-- ground truth without LiDAR points (``num_pts == 0``) is not evaluated;
+- ground truth with fewer than ``min_gt_points`` LiDAR points (default 1: none; the
+  nuScenes devkit's ``filter_eval_boxes``) is not evaluated; a negative count (unknown)
+  is evaluated;
 - per bucket: mAP = mean over classes of the mean AP over thresholds; mATE/mASE/mAOE =
   NaN-mean over classes; DS = (3 mAP + sum over the three of (1 - min(1, err))) / 6.
 - a class without ground truth in a bucket gets AP 0 and errors 1, as the devkit's
@@ -27,7 +29,7 @@ DEFAULT_RANGES = (('0-30', 0.0, 30.0), ('30-50', 30.0, 50.0), ('0-50', 0.0, 50.0
 TP_METRICS = OrderedDict(ATE='trans_err', ASE='scale_err', AOE='orient_err')
 
 
-def _class_arrays(frames, cls, lo, hi, is_gt):
+def _class_arrays(frames, cls, lo, hi, is_gt, min_gt_points=1):
     """Concatenate one class's boxes in [lo, hi) over frames, keeping their order."""
     frame_idx, xy, size, yaw, score = [], [], [], [], []
     for f, boxes in enumerate(frames):
@@ -36,7 +38,7 @@ def _class_arrays(frames, cls, lo, hi, is_gt):
         dist = boxes.ego_dist()
         mask = (boxes.labels == cls) & (dist >= lo) & (dist < hi)
         if is_gt and boxes.num_pts is not None:
-            mask &= boxes.num_pts != 0
+            mask &= (boxes.num_pts >= min_gt_points) | (boxes.num_pts < 0)
         if not mask.any():
             continue
         frame_idx.append(np.full(int(mask.sum()), f, dtype=np.int64))
@@ -69,7 +71,7 @@ def _detection_score(mean_ap, mtp):
 def evaluate_detections(gts, preds, class_names, dist_ths=(0.5, 1.0, 2.0, 4.0),
                         dist_th_tp=2.0, ranges=DEFAULT_RANGES, main_range='0-50',
                         min_recall=0.1, min_precision=0.1, empty_class='zero',
-                        with_curves=True):
+                        with_curves=True, min_gt_points=1):
     """Evaluate predictions against ground truth, per class and range bucket.
 
     Args:
@@ -87,6 +89,8 @@ def evaluate_detections(gts, preds, class_names, dist_ths=(0.5, 1.0, 2.0, 4.0),
         empty_class (str): 'zero' (AP 0, errors 1, counted in the means; the authors' way)
             or 'nan' (NaN, left out of the means).
         with_curves (bool): Also return the precision-recall curves.
+        min_gt_points (int): Ground truth with fewer LiDAR points is not evaluated
+            (negative counts, unknown, are). Defaults to 1 (the devkit's rule).
 
     Returns:
         dict: ``AP`` {range: {class: {threshold: AP}}}, ``mAP_class`` {range: {class:
@@ -124,7 +128,7 @@ def evaluate_detections(gts, preds, class_names, dist_ths=(0.5, 1.0, 2.0, 4.0),
     for name, lo, hi in ranges:
         ap_r, map_r, tp_r, ngt_r, npred_r, curves_r = {}, {}, {}, {}, {}, {}
         for c, cls in enumerate(class_names):
-            gt_c = _class_arrays(gts, c, lo, hi, is_gt=True)
+            gt_c = _class_arrays(gts, c, lo, hi, is_gt=True, min_gt_points=min_gt_points)
             pred_c = _class_arrays(pred_by_frame, c, lo, hi, is_gt=False)
             ngt_r[cls], npred_r[cls] = len(gt_c['frame']), len(pred_c['frame'])
             empty = ngt_r[cls] == 0 and empty_class == 'nan'

@@ -36,7 +36,8 @@ ACCURATE, INACCURATE = 56, 16   # NovAtel INS_RTKFIXED / SINGLE
 
 
 def _date(epoch):
-    return datetime.datetime.fromtimestamp(epoch, datetime.timezone.utc).strftime('%Y-%m-%d')
+    # the real scene names: MM-DD-YYYY (the devkit's utils/splits.py)
+    return datetime.datetime.fromtimestamp(epoch, datetime.timezone.utc).strftime('%m-%d-%Y')
 
 
 def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
@@ -70,9 +71,10 @@ def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
         ts = int(round((trav.start_time + fr.t) * 1e6))
         lidar_sd = tok('sd', trav.index, fr.k, rig.lidar.name)
         accurate = rng.random() >= 0.05
-        bestpos = dict(field=dict(pos_type=dict(type=ACCURATE if accurate else INACCURATE),
-                                  hgt_stdev=float(rng.uniform(0.01, 0.04) if accurate
-                                                  else rng.uniform(0.5, 2.0))))
+        # flat keys, as the devkit reads the NovAtel record
+        bestpos = {'field.pos_type.type': ACCURATE if accurate else INACCURATE,
+                   'field.hgt_stdev': float(rng.uniform(0.01, 0.04) if accurate
+                                            else rng.uniform(0.5, 2.0))}
         rows['sample'].append(dict(token=lidar_sd, timestamp=ts, scene_token=scene_tok))
 
         def filename(spec, k=fr.k):

@@ -72,7 +72,8 @@ def lyft_scene_rows(world, trav, frames, write_file):
                        attribute_tokens=[tok('attribute', b['attribute'])] if b['attribute']
                        else [], visibility_token=visibility_of(b['num_pts']),
                        translation=[float(v) for v in centre], size=[w, l, h],
-                       rotation=yaw_quat_wxyz(b['yaw']), num_lidar_pts=int(b['num_pts']),
+                       rotation=yaw_quat_wxyz(b['yaw']),
+                       num_lidar_pts=-1,   # as the real Lyft tables: unknown
                        num_radar_pts=0, category_name=b['cls'])
             tracks.setdefault(b['uid'], []).append(ann)
     chain(rows['sample'])

@@ -10,6 +10,7 @@ import subprocess
 import mmengine
 import numpy as np
 import pytest
+import torch
 from conftest import run_python
 from lyft_dataset_sdk.lyftdataset import LyftDataset
 from mmdet3d.registry import DATASETS
@@ -106,7 +107,8 @@ def test_boxes_to_lidar_and_back_match_the_annotations(prepared_lyft, lyft_db):
             g = transform_lidar_boxes(np.array([inst['bbox_3d']]), l2g)[0]
             a = lyft_db.get('sample_annotation', inst['ann_token'])
             np.testing.assert_allclose(g[:2], a['translation'][:2], atol=1e-6)
-            assert g[2] + a['size'][2] / 2 == pytest.approx(a['translation'][2], abs=0.15)
+            # the annotated centre itself, through the tilted LiDAR of a graded road
+            assert g[2] + a['size'][2] / 2 == pytest.approx(a['translation'][2], abs=1e-6)
             np.testing.assert_allclose(g[3:6], [a['size'][1], a['size'][0], a['size'][2]])
             yaw = Quaternion(a['rotation']).yaw_pitch_roll[0]
             assert np.cos(g[6] - yaw) == pytest.approx(1.0, abs=1e-6)
@@ -342,3 +344,84 @@ def test_ithaca_split_none_keeps_every_accurate_frame(synthtown_ithaca, tmp_path
     assert data['metainfo']['split'] == 'all'
     with pytest.raises(ValueError, match='need the date split'):
         create_ithaca365(root, str(tmp_path / 'o2'), split='none', test_dates=['x'])
+
+
+def test_lidar_boxes_and_point_counts_match_the_devkit(prepared_lyft, lyft_db):
+    """LiDAR-frame boxes against lyft_dataset_sdk's own (``get_sample_data``: annotated
+    centre, sensor frame), and the point counts, which the Lyft tables leave at -1 as the
+    real ones do, against mmcv's points_in_boxes_cpu on the keyframe sweep."""
+    from mmcv.ops import points_in_boxes_cpu
+    from mmdet3d.structures import LiDARInstance3DBoxes
+    raw, out, _ = prepared_lyft
+    frames = infos(out, 'lyft', 'train')['data_list'][::9]
+    checked, with_points = 0, 0
+    for f in frames:
+        sample = lyft_db.get('sample', f['token'])
+        _, boxes, _ = lyft_db.get_sample_data(sample['data']['LIDAR_TOP'])
+        by_token = {b.token: b for b in boxes}
+        pts = load_lidar_bin(osp.join(raw, 'v1.01-train', f['lidar_points']['lidar_path']), 5)
+        for inst in f['instances']:
+            ref = by_token[inst['ann_token']]
+            assert lyft_db.get('sample_annotation', inst['ann_token'])['num_lidar_pts'] == -1
+            mine = LiDARInstance3DBoxes(np.array([inst['bbox_3d']]))
+            np.testing.assert_allclose(mine.gravity_center.numpy()[0], ref.center, atol=1e-4)
+            w, l, h = ref.wlh
+            np.testing.assert_allclose(inst['bbox_3d'][3:6], [l, w, h], atol=1e-6)
+            # the heading of the box's length axis in the LiDAR frame (pyquaternion's
+            # yaw_pitch_roll, which mmdet3d's converter uses, decomposes Rx Ry Rz instead
+            # and differs by ~2e-3 rad under the LiDAR's tilt; docs/data_preparation.md)
+            rot = ref.orientation.rotation_matrix
+            yaw = np.arctan2(rot[1, 0], rot[0, 0])
+            assert abs(np.sin((inst['bbox_3d'][6] - yaw) / 2)) < 5e-4      # 1e-3 rad
+            assert abs(np.sin((yaw - ref.orientation.yaw_pitch_roll[0]) / 2)) < 5e-3
+            bottom = np.array([[*ref.center[:2], ref.center[2] - h / 2, l, w, h, yaw]])
+            n = points_in_boxes_cpu(torch.tensor(pts[None, :, :3]),
+                                    torch.tensor(bottom[None], dtype=torch.float32))
+            assert inst['num_lidar_pts'] == int(n.sum())
+            assert inst['num_lidar_pts_source'] == 'keyframe sweep'
+            checked += 1
+            with_points += inst['num_lidar_pts'] > 0
+    assert checked > 20 and 0 < with_points < checked
+
+
+def test_perfect_predictions_on_the_converted_infos_score_exactly_one(prepared_lyft, tmp_path):
+    from mmdet3d.registry import METRICS
+    from mmdet3d.structures import LiDARInstance3DBoxes
+    _, out, _ = prepared_lyft
+    ann = osp.join(out, 'lyft_infos_test.pkl')
+    data = mmengine.load(ann)
+    classes = tuple(data['metainfo']['classes'])
+    metric = METRICS.build(dict(type='AsyncDepthDetMetric', ann_file=ann, plot_curves=False,
+                                empty_class='nan', output_dir=str(tmp_path)))
+    metric.dataset_meta = dict(classes=classes)
+    samples = []
+    for f in data['data_list']:
+        inst = [i for i in f['instances'] if i['bbox_label_3d'] >= 0 and i['num_lidar_pts'] > 0]
+        samples.append(dict(sample_idx=f['sample_idx'], token=f['token'], pred_instances_3d=dict(
+            bboxes_3d=LiDARInstance3DBoxes(torch.tensor([i['bbox_3d'] for i in inst],
+                                                        dtype=torch.float32).reshape(-1, 7)),
+            scores_3d=torch.full((len(inst), ), 0.9),
+            labels_3d=torch.tensor([i['bbox_label_3d'] for i in inst], dtype=torch.long))))
+    metric.process({}, samples)
+    res = metric.evaluate(size=len(samples))
+    assert res['AsyncDepth/mAP'] == pytest.approx(1.0)
+    assert res['AsyncDepth/ATE'] == pytest.approx(0.0, abs=1e-5)
+    assert res['AsyncDepth/DS'] == pytest.approx(1.0, abs=1e-5)
+
+
+def test_ithaca_dates_sort_in_time_order():
+    from asyncdepth_plugin.datasets.converters.create import scene_date_key
+    names = ['12-19-2021b', '01-17-2022', '12-19-2021', '11-29-2021', '02-03-2022c', 'x']
+    assert sorted(names, key=scene_date_key) == [
+        '11-29-2021', '12-19-2021', '12-19-2021b', '01-17-2022', '02-03-2022c', 'x']
+    assert sorted(['2022-01-17', '2021-12-19'], key=scene_date_key) == ['2021-12-19',
+                                                                       '2022-01-17']
+
+
+def test_ithaca_bestpos_is_read_with_the_devkit_flat_keys():
+    sd = {'token': 'sd1', 'bestpos': {'field.pos_type.type': 56, 'field.hgt_stdev': 0.02}}
+    assert Ithaca365Tables.is_accurate(sd) and Ithaca365Tables.hgt_stdev(sd) == 0.02
+    assert not Ithaca365Tables.is_accurate(dict(sd, bestpos={'field.pos_type.type': 16}))
+    nested = {'token': 'sd2', 'bestpos': {'field': {'pos_type': {'type': 56}}}}
+    with pytest.raises(KeyError, match="sample_data sd2: no bestpos field 'field.pos_type"):
+        Ithaca365Tables.is_accurate(nested)

@@ -1,6 +1,7 @@
 """The generated trees load with the real SDKs / our reader, and their token chains hold."""
 import os
 import os.path as osp
+import re
 
 import numpy as np
 import pytest
@@ -79,7 +80,7 @@ def test_ithaca_reader_and_layout(synthtown_ithaca):
     t = Ithaca365Tables(out)
     assert len(t.scene) == summary['scenes'] == 4
     names = [s['name'] for s in t.scene]
-    assert len(set(names)) == 4 and all(len(n) == 10 and n[4] == '-' for n in names)  # dates
+    assert len(set(names)) == 4 and all(re.fullmatch(r'\d\d-\d\d-\d{4}', n) for n in names)
     for name in ('locations', 'object_ann', 'weather'):
         assert osp.isfile(osp.join(out, 'v1.1', f'{name}.json'))
     accurate = []
@@ -87,7 +88,7 @@ def test_ithaca_reader_and_layout(synthtown_ithaca):
         assert set(s['data']) == {'LIDAR_TOP', 'cam0', 'cam2'}
         assert s['data']['LIDAR_TOP'] == s['token']   # sample token == LiDAR sd token
         sd = t.lidar_of(s)
-        assert sd['location_token'] and 'hgt_stdev' in sd['bestpos']['field']
+        assert sd['location_token'] and 'field.hgt_stdev' in sd['bestpos']     # devkit keys
         accurate.append(t.is_accurate(sd))
         raw = np.fromfile(osp.join(out, sd['filename']), dtype=np.float32)
         assert raw.size % 4 == 0 and raw.size > 0

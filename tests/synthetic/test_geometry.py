@@ -114,14 +114,20 @@ def test_transient_objects_differ_between_drives_but_parked_cars_stay(lyft):
     assert all('object_action_parked' in attrs for (p, attrs), m in zip(d0, same) if m)
 
 
-def test_num_lidar_pts_counts_the_scan_points_in_each_box(lyft):
+def test_num_lidar_pts_is_unknown_in_lyft_tables_and_counted_in_ithaca_ones(lyft,
+                                                                          synthtown_ithaca):
+    """As the real files: Lyft annotations say -1 (tools/create_data.py counts the points,
+    tests/datasets/test_create_data.py), Ithaca365 ones hold the count of scan points."""
     for sample in scene_samples(lyft, 'south-0-drive02')[::5]:
         _, pts, _ = lidar_global(lyft, sample)
         boxes = gt_boxes_global(lyft, sample)
-        counts = (in_boxes(pts, boxes) > 0).sum(0)
-        recorded = [lyft.get('sample_annotation', t)['num_lidar_pts'] for t in sample['anns']]
-        assert counts.tolist() == recorded
-    assert max(recorded) > 10
+        assert (in_boxes(pts, boxes) > 0).sum() > 10
+        assert {lyft.get('sample_annotation', t)['num_lidar_pts'] for t in sample['anns']} \
+            == {-1}
+    from asyncdepth_plugin.datasets import Ithaca365Tables
+    db = Ithaca365Tables(synthtown_ithaca[0])
+    counts = [a['num_lidar_pts'] for a in db.tables['sample_annotation']]
+    assert min(counts) >= 0 and max(counts) > 10
 
 
 def test_projected_lidar_depth_matches_the_camera_ray_depth(lyft, world, synthtown_lyft):

@@ -17,6 +17,7 @@ from train scenes only, test history from any; offsets {0, 10, 20} m (paper).
 import glob
 import os
 import os.path as osp
+import re
 from collections import Counter
 
 import numpy as np
@@ -39,6 +40,19 @@ LYFT_CAMERAS = ('CAM_FRONT', 'CAM_FRONT_RIGHT', 'CAM_BACK_RIGHT', 'CAM_BACK', 'C
 ITHACA_CAMERAS = ('cam0', 'cam2')
 PAPER_BYTES_PER_SAMPLE = 17.16e6            # 5 traversals of one scene (paper)
 PAPER_BYTES_PER_KM_TRAVERSAL = 13.49e9 / (15 * 1.609344) / 5
+
+
+def scene_date_key(name):
+    """Sort key of an Ithaca365 scene name in time order: the real names are dates
+    ``MM-DD-YYYY`` with an optional suffix (``12-19-2021b``, the devkit's splits);
+    ``YYYY-MM-DD`` is accepted too. Other names sort after the dates, as text."""
+    m = re.fullmatch(r'(\d{2})-(\d{2})-(\d{4})(.*)', name)
+    if m:
+        return (0, m[3], m[1], m[2], m[4])
+    m = re.fullmatch(r'(\d{4})-(\d{2})-(\d{2})(.*)', name)
+    if m:
+        return (0, m[1], m[2], m[3], m[4])
+    return (1, name, '', '', '')
 
 
 def _scene_samples(db, scene):
@@ -101,7 +115,8 @@ def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene
                     continue          # dropped earlier (e.g. inaccurate localisation)
                 if lidar_tok not in index:
                     continue
-                info = frame_info(db, sample, cams, data_root, classes, num_cols)
+                info = frame_info(db, sample, cams, data_root, classes, num_cols,
+                                  on_truncated)
                 info.update(sample_idx=len(data_list), scene=scene_name,
                             accurate_localization=by_token[lidar_tok].accurate,
                             past_traversals=[dict(scene=t['scene'], frames=t['frames'],
@@ -256,7 +271,7 @@ def create_ithaca365(root, out_dir, test_dates=None, train_dates=None,
 
     Args:
         test_dates (Sequence[str], optional): Scene names (dates) of the test split;
-            default: the latest quarter of the dates.
+            default: the latest quarter of the dates, in time order (:func:`scene_date_key`).
         train_dates (Sequence[str], optional): Train dates; default: all the others.
         overwrite (bool): Replace a non-empty ``out_dir``; see :func:`create_lyft`.
         split (str): 'date' (``ithaca365_infos_{train,test}.pkl``) or 'none': every scene
@@ -278,7 +293,7 @@ def create_ithaca365(root, out_dir, test_dates=None, train_dates=None,
         min_traversals=min_traversals, max_candidates=max_candidates, max_dist=max_dist,
         offset_tolerance=offset_tolerance, ignored_history_dates=ignored_history_dates,
         step=step, on_truncated=on_truncated))
-    dates = sorted(s['name'] for s in db.scene)
+    dates = sorted((s['name'] for s in db.scene), key=scene_date_key)
     if split == 'none':
         split_of, test_dates, train_dates = {d: 'all' for d in dates}, [], []
     else:

@@ -18,8 +18,9 @@ from nuscenes.utils.geometry_utils import transform_matrix
 from pyquaternion import Quaternion
 
 from ...structures import transform_lidar_boxes
+from ..lidar_io import load_lidar_bin
 
-__all__ = ['sensor_poses', 'frame_info', 'global_boxes_of']
+__all__ = ['sensor_poses', 'frame_info', 'global_boxes_of', 'count_lidar_points']
 
 
 def sensor_poses(db, sd_token):
@@ -50,7 +51,8 @@ def _transform(db, table, row, sd):
 
 
 def global_boxes_of(db, sample):
-    """(N, 7) global boxes (bottom centre, l, w, h, yaw), names, num_lidar_pts, tokens."""
+    """(N, 7) global boxes (bottom centre, l, w, h, yaw), names, num_lidar_pts (-1 where
+    the table has none), tokens."""
     boxes, names, npts, toks = [], [], [], []
     for tok in sample['anns']:
         a = db.get('sample_annotation', tok)
@@ -59,7 +61,7 @@ def global_boxes_of(db, sample):
         x, y, z = a['translation']
         boxes.append([x, y, z - h / 2, l, w, h, yaw])
         names.append(a['category_name'])
-        npts.append(int(a.get('num_lidar_pts', 0)))
+        npts.append(int(a.get('num_lidar_pts', -1)))             # -1: unknown
         toks.append(tok)
     return np.array(boxes, dtype=np.float64).reshape(-1, 7), names, npts, toks
 
@@ -94,8 +96,33 @@ def _cam_instances(boxes_lidar, labels, lidar2cam, cam2img, hw):
     return out
 
 
-def frame_info(db, sample, cams, data_root, classes, num_pts_feats):
+def count_lidar_points(points, boxes_lidar):
+    """LiDAR points inside each box (mmcv ``points_in_boxes_cpu``: the box's bottom-centre
+    frame, |x| < l/2, |y| < w/2, 0 <= z <= h).
+
+    Args:
+        points (np.ndarray): (P, >=3) points in the LiDAR frame.
+        boxes_lidar (np.ndarray): (N, 7) LiDAR boxes (bottom centre, l, w, h, yaw).
+
+    Returns:
+        np.ndarray: (N,) int64 counts.
+    """
+    from mmcv.ops import points_in_boxes_cpu
+    if len(boxes_lidar) == 0 or len(points) == 0:
+        return np.zeros(len(boxes_lidar), np.int64)
+    inside = points_in_boxes_cpu(
+        torch.as_tensor(np.ascontiguousarray(points[None, :, :3]), dtype=torch.float32),
+        torch.as_tensor(np.ascontiguousarray(boxes_lidar[None, :, :7]), dtype=torch.float32))
+    return inside[0].sum(0).numpy().astype(np.int64)
+
+
+def frame_info(db, sample, cams, data_root, classes, num_pts_feats, on_truncated='pad'):
     """The mmdet3d v2 info of one frame (without past traversals).
+
+    Instances carry ``num_lidar_pts`` from the annotation table; where the table has none
+    (real Lyft tables hold -1), it is counted in the keyframe sweep
+    (:func:`count_lidar_points`), and ``num_lidar_pts_source`` says which
+    ('annotation' or 'keyframe sweep').
 
     Raises:
         FileNotFoundError: naming the sample and the path of a missing sensor file.
@@ -109,13 +136,21 @@ def frame_info(db, sample, cams, data_root, classes, num_pts_feats):
     boxes_l = transform_lidar_boxes(boxes_g, np.linalg.inv(lidar2global))
     label_of = {c: i for i, c in enumerate(classes)}
     labels = [label_of.get(n, -1) for n in names]
+    sources = ['annotation' if n >= 0 else 'keyframe sweep' for n in npts]
+    missing = [i for i, n in enumerate(npts) if n < 0]
+    if missing:
+        points = load_lidar_bin(path, num_pts_feats, on_truncated)
+        for i, n in zip(missing, count_lidar_points(points, boxes_l[missing])):
+            npts[i] = int(n)
     info = dict(token=sample['token'], timestamp=sample['timestamp'] / 1e6,
                 ego2global=e2g.tolist(),
                 lidar_points=dict(lidar_path=lidar_sd['filename'], num_pts_feats=num_pts_feats,
                                   lidar2ego=l2e.tolist(), sample_data_token=lidar_sd['token']),
                 instances=[dict(bbox_3d=b.tolist(), bbox_label_3d=lab, bbox_label=lab,
-                                num_lidar_pts=n, velocity=[0.0, 0.0], ann_token=t)
-                           for b, lab, n, t in zip(boxes_l, labels, npts, ann_toks)],
+                                num_lidar_pts=n, num_lidar_pts_source=src,
+                                velocity=[0.0, 0.0], ann_token=t)
+                           for b, lab, n, src, t in zip(boxes_l, labels, npts, sources,
+                                                        ann_toks)],
                 images={}, cam_instances={})
     for cam in cams:
         c2e, ce2g, sd, cs = sensor_poses(db, sample['data'][cam])
