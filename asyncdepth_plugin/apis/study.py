@@ -154,7 +154,7 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
 
     Args:
         out: Output folder.
-        preset: SynthTown preset ('tiny', 'demo', 'bench').
+        preset: SynthTown preset ('tiny', 'demo', 'study', 'bench').
         fmt: 'lyft' (held-out region) or 'ithaca365' (held-out dates).
         seed: World seed.
         detectors: Keys of :data:`DETECTOR_CONFIGS`.
