@@ -7,9 +7,11 @@ Projection: for a point p (LiDAR frame, homogeneous), ``q = lidar2img @ p`` with
 rows only), depth ``z = q[2]`` is the camera-frame z, and the pixel is
 ``(floor(q[0] / z), floor(q[1] / z))``. Points with ``z <= min_depth`` (behind the camera)
 and points outside ``0 <= u < W, 0 <= v < H`` are dropped, and so are non-finite points.
-When several points fall in one pixel the FARTHEST wins (max depth, which favours the
-static background of past traversals); pixels without a point are -1. The result does not
-depend on the order of the points (max is order-free), the inputs are never modified, and
+When several points fall in one pixel the FARTHEST wins by default (``reduce='farthest'``:
+max depth, which favours the static background of past traversals, the paper's rule);
+``reduce='nearest'`` keeps the nearest instead (min depth: what a camera sees of the
+current sweep, e.g. Lift-Splat depth supervision). Pixels without a point are -1. The result does not
+depend on the order of the points (max and min are order-free), the inputs are never modified, and
 no device is named: the output lives where ``points`` lives.
 
 Speed (docs/benchmarks.md): point clouds come in scan order, so runs of consecutive points
@@ -24,16 +26,18 @@ mask is compacted.
 """
 import torch
 
-__all__ = ['render_depth', 'EMPTY_DEPTH', 'CHUNK']
+__all__ = ['render_depth', 'EMPTY_DEPTH', 'CHUNK', 'REDUCTIONS']
 
 EMPTY_DEPTH = -1.0
 CHUNK = 32                   # consecutive points per culling chunk (a power of two)
 _CULL_MARGIN = 1e-3          # relative slack of the chunk-frustum test
 _EXACT_FLOAT_INDEX = 2**24   # flat indices below this are exact in float32
+REDUCTIONS = {'farthest': 'amax', 'nearest': 'amin'}     # per-pixel rule -> scatter_reduce
 
 
-def render_depth(points, lidar2img, img_hw, min_depth=1e-5, chunk_size=CHUNK):
-    """Max-depth maps of ``points`` in every camera.
+def render_depth(points, lidar2img, img_hw, min_depth=1e-5, chunk_size=CHUNK,
+                 reduce='farthest'):
+    """Depth maps of ``points`` in every camera (the farthest point per pixel by default).
 
     Args:
         points (Tensor): (P, >=3) points in the LiDAR frame; only x, y, z are used.
@@ -43,6 +47,8 @@ def render_depth(points, lidar2img, img_hw, min_depth=1e-5, chunk_size=CHUNK):
         min_depth (float): Points with camera z <= this are dropped.
         chunk_size (int): Consecutive points culled together (a power of two); changes
             the speed only, never the output.
+        reduce (str): Which point of a pixel is kept: 'farthest' (the paper's rule for
+            past traversals) or 'nearest'.
 
     Returns:
         Tensor: (N, H, W) depth in metres, ``EMPTY_DEPTH`` (-1) where no point projects,
@@ -57,10 +63,15 @@ def render_depth(points, lidar2img, img_hw, min_depth=1e-5, chunk_size=CHUNK):
         raise ValueError(f'img_hw must be positive, got {img_hw}')
     if chunk_size < 1 or chunk_size & (chunk_size - 1):
         raise ValueError(f'chunk_size must be a power of two, got {chunk_size}')
+    if reduce not in REDUCTIONS:
+        raise ValueError(f'reduce must be one of {sorted(REDUCTIONS)}, got {reduce!r}')
+    op = REDUCTIONS[reduce]
+    # the buffer starts at the identity of the reduction; empty pixels become -1 at the end
+    fill = EMPTY_DEPTH if op == 'amax' else float('inf')
     dtype = points.dtype if points.is_floating_point() else torch.float32
     n = lidar2img.shape[0]
     # a one-pixel border around the image absorbs the points that miss it
-    out = torch.full((n, (h + 2) * (w + 2)), EMPTY_DEPTH, dtype=dtype, device=points.device)
+    out = torch.full((n, (h + 2) * (w + 2)), fill, dtype=dtype, device=points.device)
     if points.shape[0] > 0 and n > 0:
         xyz = points[:, :3].to(dtype).contiguous()
         proj = lidar2img.to(device=points.device, dtype=dtype)[:, :3, :]     # (N, 3, 4)
@@ -71,14 +82,17 @@ def render_depth(points, lidar2img, img_hw, min_depth=1e-5, chunk_size=CHUNK):
         for c in range(n):
             ids = visible[:, c].nonzero().squeeze(1)
             if ids.numel() == num_chunks:
-                _splat(out[c], xyz, proj[c], (h, w), min_depth)
+                _splat(out[c], xyz, proj[c], (h, w), min_depth, op)
                 continue
             if ids.numel():
                 _splat(out[c], chunks.index_select(0, ids).view(-1, 3), proj[c], (h, w),
-                       min_depth)
+                       min_depth, op)
             if tail.shape[0]:
-                _splat(out[c], tail, proj[c], (h, w), min_depth)
-    return out.view(n, h + 2, w + 2)[:, 1:-1, 1:-1].contiguous()
+                _splat(out[c], tail, proj[c], (h, w), min_depth, op)
+    out = out.view(n, h + 2, w + 2)[:, 1:-1, 1:-1].contiguous()
+    if op == 'amin':
+        out.masked_fill_(torch.isinf(out), EMPTY_DEPTH)
+    return out
 
 
 def _frustum_planes(proj, img_hw, min_depth):
@@ -123,9 +137,9 @@ def _chunk_bounds(chunks):
     return lo, hi
 
 
-def _splat(out, xyz, proj, img_hw, min_depth):
-    """Project ``xyz`` (K, 3) with ``proj`` (3, 4) and max-reduce the depths into the
-    bordered flat buffer ``out`` ((H + 2) * (W + 2),), in place."""
+def _splat(out, xyz, proj, img_hw, min_depth, op='amax'):
+    """Project ``xyz`` (K, 3) with ``proj`` (3, 4) and reduce (``op``: 'amax' / 'amin')
+    the depths into the bordered flat buffer ``out`` ((H + 2) * (W + 2),), in place."""
     h, w = img_hw
     q = torch.addmm(proj[:, 3:], proj[:, :3], xyz.T)                          # (3, K)
     z = q[2]
@@ -139,4 +153,4 @@ def _splat(out, xyz, proj, img_hw, min_depth):
         uvl = uv.long()
         idx = torch.add(uvl[0], uvl[1], alpha=w + 2).add_(w + 3)
     idx.masked_fill_(~(z > min_depth), 0)                # behind the camera, or NaN depth
-    out.scatter_reduce_(0, idx, z, reduce='amax', include_self=True)
+    out.scatter_reduce_(0, idx, z, reduce=op, include_self=True)

@@ -13,10 +13,10 @@ K = torch.tensor([[100.0, 0.0, 32.0, 0.0], [0.0, 100.0, 24.0, 0.0],
 HW = (48, 64)
 
 
-def reference(points, lidar2img, hw, min_depth=1e-5):
-    """Slow pure-Python rendering: the definition, point by point."""
+def reference(points, lidar2img, hw, min_depth=1e-5, keep=max):
+    """Slow pure-Python rendering: the definition, point by point (``keep``: max or min)."""
     n, (h, w) = lidar2img.shape[0], hw
-    out = np.full((n, h, w), -1.0)
+    out = np.full((n, h, w), np.nan)
     for c in range(n):
         for p in points:
             q = lidar2img[c] @ np.array([p[0], p[1], p[2], 1.0])
@@ -25,8 +25,8 @@ def reference(points, lidar2img, hw, min_depth=1e-5):
                 continue
             u, v = int(np.floor(q[0] / z)), int(np.floor(q[1] / z))
             if 0 <= u < w and 0 <= v < h:
-                out[c, v, u] = max(out[c, v, u], z)
-    return out
+                out[c, v, u] = z if np.isnan(out[c, v, u]) else keep(out[c, v, u], z)
+    return np.nan_to_num(out, nan=-1.0)
 
 
 def test_known_points_land_on_known_pixels():
@@ -44,6 +44,17 @@ def test_farthest_point_wins_and_order_does_not_matter():
     a = render_depth(pts, (K @ LIDAR2CAM)[None], HW)
     b = render_depth(pts.flip(0), (K @ LIDAR2CAM)[None], HW)
     assert a[0, 24, 32] == 30.0 and torch.equal(a, b)
+
+
+def test_nearest_point_wins_when_asked():
+    pts = torch.tensor([[10.0, 0.0, 0.0], [30.0, 0.0, 0.0], [20.0, 0.0, 0.0],
+                        [-5.0, 0.0, 0.0]])                       # behind: never kept
+    a = render_depth(pts, (K @ LIDAR2CAM)[None], HW, reduce='nearest')
+    b = render_depth(pts.flip(0), (K @ LIDAR2CAM)[None], HW, reduce='nearest')
+    assert a[0, 24, 32] == 10.0 and torch.equal(a, b)
+    assert (a == -1).sum() == 48 * 64 - 1                        # empty pixels stay -1
+    with pytest.raises(ValueError, match='reduce'):
+        render_depth(pts, (K @ LIDAR2CAM)[None], HW, reduce='mean')
 
 
 def test_behind_the_camera_and_outside_the_image_are_dropped():
@@ -69,6 +80,10 @@ def test_matches_the_slow_reference_on_random_points_and_cameras():
     np.testing.assert_array_equal(ours.numpy() > 0, ref > 0)     # the same pixels filled
     np.testing.assert_allclose(ours.numpy(), ref, rtol=1e-12)   # the same depths
     assert (ours > 0).sum() > 100
+    near = render_depth(torch.tensor(pts, dtype=torch.float64), torch.tensor(l2i), HW,
+                        reduce='nearest', chunk_size=8)
+    np.testing.assert_allclose(near.numpy(), reference(pts, l2i, HW, keep=min), rtol=1e-12)
+    assert (near.numpy() < ours.numpy()).any()                  # not the same rule
 
 
 def test_inputs_untouched_empty_inputs_and_bad_shapes():
