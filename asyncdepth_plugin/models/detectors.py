@@ -90,7 +90,24 @@ def asyncdepth_detector(base, depth_featurizer, fusion, **kwargs):
     cls = MODELS.get(base)
     if cls is None or not isinstance(cls, type):
         raise KeyError(f'AsyncDepthDetector: base {base!r} is not a registered detector')
+    return _compose(cls)(depth_featurizer=depth_featurizer, fusion=fusion, **kwargs)
+
+
+def _compose(cls):
+    """The class ``AsyncDepth<Base>`` (AsyncDepthMixin + ``cls``), made once."""
     if cls not in _COMPOSED:
-        _COMPOSED[cls] = type(f'AsyncDepth{cls.__name__}', (AsyncDepthMixin, cls),
-                              {'__module__': __name__})
-    return _COMPOSED[cls](depth_featurizer=depth_featurizer, fusion=fusion, **kwargs)
+        name = f'AsyncDepth{cls.__name__}'
+        _COMPOSED[cls] = type(name, (AsyncDepthMixin, cls),
+                              {'__module__': __name__, '__qualname__': name})
+    return _COMPOSED[cls]
+
+
+def __getattr__(name):
+    """Composed classes by name (PEP 562), so that pickle, which stores a class as
+    ``module.name``, finds ``AsyncDepthSMOKEMono3D`` even in a fresh process."""
+    prefix = 'AsyncDepth'
+    if name.startswith(prefix) and len(name) > len(prefix):
+        cls = MODELS.get(name[len(prefix):])
+        if isinstance(cls, type):
+            return _compose(cls)
+    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')

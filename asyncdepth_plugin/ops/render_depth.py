@@ -10,9 +10,10 @@ and points outside ``0 <= u < W, 0 <= v < H`` are dropped, and so are non-finite
 When several points fall in one pixel the FARTHEST wins by default (``reduce='farthest'``:
 max depth, which favours the static background of past traversals, the paper's rule);
 ``reduce='nearest'`` keeps the nearest instead (min depth: what a camera sees of the
-current sweep, e.g. Lift-Splat depth supervision). Pixels without a point are -1. The result does not
-depend on the order of the points (max and min are order-free), the inputs are never modified, and
-no device is named: the output lives where ``points`` lives.
+current sweep, e.g. Lift-Splat depth supervision). Pixels without a point are -1. The
+result does not depend on the order of the points (max and min are order-free), the
+inputs are never modified, and no device is named: the output lives where ``points``
+lives.
 
 Speed (docs/benchmarks.md): point clouds come in scan order, so runs of consecutive points
 are spatially compact. The points are cut into chunks of ``chunk_size`` (default

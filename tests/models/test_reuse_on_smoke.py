@@ -29,3 +29,26 @@ def test_smoke_with_asyncdepth_by_config():
         heat_b = model.bbox_head(model.extract_feat(
             dict(imgs=imgs, past_depth=depth2, past_mask=mask)))[0][0]
     assert heat_a.shape == heat_b.shape and not torch.allclose(heat_a, heat_b)
+
+
+def test_a_composed_detector_survives_pickle_and_deepcopy(tmp_path):
+    """``AsyncDepthDetector`` composes ``AsyncDepthSMOKEMono3D`` at run time; pickle (and
+    so multiprocessing, torch.save of a model) must still find the class, also in a
+    fresh process."""
+    import copy
+    import pickle
+    import subprocess
+    import sys
+    model = MODELS.build(Config.fromfile(CONFIG).model).eval()
+    for clone in (pickle.loads(pickle.dumps(model)), copy.deepcopy(model)):
+        assert type(clone) is type(model)
+        for (n, a), (_, b) in zip(model.state_dict().items(), clone.state_dict().items()):
+            assert torch.equal(a, b), n
+    path = tmp_path / 'model.pkl'
+    path.write_bytes(pickle.dumps(model))
+    out = subprocess.run([sys.executable, '-c', (
+        'import pickle, sys; m = pickle.load(open(sys.argv[1], "rb")); '
+        'print(type(m).__module__, type(m).__name__)'), str(path)], cwd=REPO,
+        capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert out.stdout.split() == ['asyncdepth_plugin.models.detectors', 'AsyncDepthSMOKEMono3D']
