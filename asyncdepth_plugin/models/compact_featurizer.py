@@ -19,7 +19,7 @@ import torch.nn.functional as F
 from mmdet3d.registry import MODELS
 from mmengine.model import BaseModule
 
-from .depth_featurizer import DEPTH_ENCODINGS, encode_depth
+from .depth_featurizer import DEPTH_ENCODINGS, encode_depth, fold_views
 
 __all__ = ['CompactDepthFeaturizer', 'traversal_statistics']
 
@@ -95,11 +95,9 @@ class CompactDepthFeaturizer(BaseModule):
         self.depth_encoding, self.depth_scale = depth_encoding, float(depth_scale)
 
     def forward(self, depth: torch.Tensor, mask: torch.Tensor) -> Tuple[torch.Tensor, ...]:
-        """Args: depth (B, T, H, W) metres, mask (B, T) bool. Returns: per level
-        (B, C, h_l, w_l)."""
-        if depth.dim() != 4 or mask.shape != depth.shape[:2]:
-            raise ValueError(f'depth must be (B, T, H, W) and mask (B, T); got '
-                             f'{tuple(depth.shape)} and {tuple(mask.shape)}')
+        """Args: depth (B, T, H, W) or (B, N, T, H, W) metres, mask (B, T) or (B, N, T)
+        bool. Returns: per level (B, C, h_l, w_l) (multi-view: B * N images)."""
+        depth, mask = fold_views(depth, mask)
         x = traversal_statistics(depth, mask, self.depth_encoding, self.depth_scale)
         if self.input_stride > 1:
             s = self.input_stride

@@ -1,6 +1,13 @@
 """Featurizing past-traversal depth maps and pooling them across traversals (paper sec. 3.3).
 
-Shape legend: B batch, T traversals, H x W input, C channels, h_l x w_l level l.
+Shape legend: B batch, N cameras (multi-view samples), T traversals, H x W input, C
+channels, h_l x w_l level l.
+
+Every featurizer takes monocular samples, depth (B, T, H, W) with mask (B, T), and
+multi-view ones, depth (B, N, T, H, W) with mask (B, N, T) or (B, T) (the same
+traversals for every camera); multi-view input is folded camera-major into B * N images
+(:func:`fold_views`), the layout of the image features of multi-view detectors, and the
+outputs are per image (B * N, C, h_l, w_l).
 
 Input depth maps are raw metres with -1 where empty (``ops.render_depth``); a validity
 mask (B, T) marks real traversals (LoadPastTraversals pads with masked empty ones).
@@ -19,7 +26,8 @@ import torch.nn.functional as F
 from mmdet3d.registry import MODELS
 from mmengine.model import BaseModule
 
-__all__ = ['DepthFeaturizer', 'DownsampleAverage', 'pool_traversals', 'encode_depth']
+__all__ = ['DepthFeaturizer', 'DownsampleAverage', 'pool_traversals', 'encode_depth',
+           'fold_views']
 
 DEPTH_ENCODINGS = ('raw', 'scaled', 'inverse')
 
@@ -45,6 +53,28 @@ def encode_depth(depth: torch.Tensor, encoding: str = 'raw',
     safe = torch.where(valid, depth, torch.ones_like(depth))
     value = safe / depth_scale if encoding == 'scaled' else depth_scale / safe
     return torch.where(valid, value, torch.full_like(depth, -1.0))
+
+
+def fold_views(depth: torch.Tensor, mask: torch.Tensor) -> Tuple[torch.Tensor, torch.Tensor]:
+    """Depth maps and mask as per-image (B', T, H, W) and (B', T).
+
+    (B, T, H, W) with (B, T) pass through; (B, N, T, H, W) with (B, N, T) or (B, T) become
+    (B * N, T, H, W) and (B * N, T), camera-major within a sample (image b * N + n).
+
+    Raises:
+        ValueError: for any other shapes, naming them.
+    """
+    if depth.dim() == 4 and mask.shape == depth.shape[:2]:
+        return depth, mask
+    if depth.dim() == 5:
+        b, n, t = depth.shape[:3]
+        if mask.shape == (b, t):
+            mask = mask[:, None].expand(b, n, t)
+        if mask.shape == (b, n, t):
+            return depth.reshape(b * n, t, *depth.shape[3:]), mask.reshape(b * n, t)
+    raise ValueError(f'depth must be (B, T, H, W) with mask (B, T), or (B, N, T, H, W) with '
+                     f'mask (B, N, T) or (B, T); got {tuple(depth.shape)} and '
+                     f'{tuple(mask.shape)}')
 
 
 def pool_traversals(feats, mask, mode='mean'):
@@ -117,15 +147,13 @@ class DepthFeaturizer(BaseModule):
         """Pooled depth features.
 
         Args:
-            depth (Tensor): (B, T, H, W) depth maps (metres, -1 empty).
-            mask (Tensor): (B, T) bool.
+            depth (Tensor): (B, T, H, W) or (B, N, T, H, W) depth maps (metres, -1 empty).
+            mask (Tensor): (B, T) or (B, N, T) bool.
 
         Returns:
-            tuple[Tensor]: per level (B, C, h_l, w_l).
+            tuple[Tensor]: per level (B, C, h_l, w_l), or (B * N, C, h_l, w_l).
         """
-        if depth.dim() != 4 or mask.shape != depth.shape[:2]:
-            raise ValueError(f'depth must be (B, T, H, W) and mask (B, T); got '
-                             f'{tuple(depth.shape)} and {tuple(mask.shape)}')
+        depth, mask = fold_views(depth, mask)
         b, t, h, w = depth.shape
         x = encode_depth(depth, self.depth_encoding, self.depth_scale).reshape(b * t, 1, h, w)
         feats = self.backbone(x)
@@ -159,8 +187,10 @@ class DownsampleAverage(BaseModule):
         self.depth_encoding, self.depth_scale = depth_encoding, float(depth_scale)
 
     def forward(self, depth, mask, sizes=None):
-        """Args: depth (B, T, H, W), mask (B, T), sizes: optional per-level (h_l, w_l)
-        (default ceil(H / stride)). Returns: tuple of (B, 1, h_l, w_l)."""
+        """Args: depth (B, T, H, W) or (B, N, T, H, W), mask (B, T) or (B, N, T), sizes:
+        optional per-level (h_l, w_l) (default ceil(H / stride)). Returns: tuple of
+        (B, 1, h_l, w_l) (multi-view: B * N images)."""
+        depth, mask = fold_views(depth, mask)
         b, t, h, w = depth.shape
         x = encode_depth(depth, self.depth_encoding, self.depth_scale).reshape(b * t, 1, h, w)
         sizes = sizes or [(-(-h // s), -(-w // s)) for s in self.strides]

@@ -133,3 +133,27 @@ def test_compact_featurizer_levels_and_invariance():
     with torch.no_grad():
         assert [tuple(o.shape[-2:]) for o in strided(depth, mask)] == [
             (8, 12), (4, 6), (2, 3), (1, 2), (1, 1)]
+
+
+@pytest.mark.parametrize('kind', ['DepthFeaturizer', 'DownsampleAverage',
+                                  'CompactDepthFeaturizer'])
+def test_multi_view_input_is_per_image_camera_major(kind):
+    """(B, N, T, H, W) gives the per-image features of the (B * N, T, H, W) input, image
+    b * N + n; a (B, T) mask applies to every camera."""
+    model = MODELS.build(dict(type=kind)).eval()
+    gen = torch.Generator().manual_seed(0)
+    depth = torch.rand(2, 3, 4, 64, 96, generator=gen) * 40
+    depth[depth < 10] = -1.0
+    mask = torch.tensor([[True, True, False, False], [True, True, True, False]])
+    with torch.no_grad():
+        multi = model(depth, mask)
+        per_view = model(depth.reshape(6, 4, 64, 96), mask[:, None].expand(2, 3, 4).reshape(6, 4))
+        single = model(depth[1, 2:3], mask[1:2])                 # sample 1, camera 2
+        per_camera_mask = model(depth, mask[:, None].expand(2, 3, 4))
+    for m, p, s, c in zip(multi, per_view, single, per_camera_mask):
+        assert m.shape[0] == 6
+        torch.testing.assert_close(m, p)
+        torch.testing.assert_close(m[5:6], s)
+        torch.testing.assert_close(m, c)
+    with pytest.raises(ValueError, match=r'\(B, N, T, H, W\)'):
+        model(depth, mask[:, :2])
