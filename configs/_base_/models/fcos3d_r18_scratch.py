@@ -21,7 +21,7 @@ model = dict(
     neck=dict(in_channels=[64, 128, 256, 512], out_channels=head_width),
     bbox_head=dict(in_channels=head_width, feat_channels=head_width,
                    cls_branch=(head_width, ), dir_branch=(head_width, ),
-                   attr_branch=(head_width, ), centerness_branch=(32, ),
+                   attr_branch=(head_width, ), centerness_branch=(64, ),
                    bbox_code_size=7, pred_attrs=False, pred_velo=False,
                    group_reg_dims=(2, 1, 3, 1), reg_branch=((head_width, ), ) * 4,
                    bbox_coder=dict(type='FCOS3DBBoxCoder', code_size=7),
