@@ -1,6 +1,6 @@
 """The README's main job: does AsyncDepth help? Baseline vs +AsyncDepth FCOS3D on SynthTown.
 
-1. generates SynthTown (preset demo, Lyft layout, seed 0; previews in
+1. generates SynthTown (preset study, Lyft layout, seed 0; previews in
    ``WORK/data/synthtown-lyft/preview``) and prepares it like real Lyft;
 2. trains the baseline FCOS3D and FCOS3D + AsyncDepth (the compact depth branch) with the
    same schedule and seed, from random init (``tools/study.py`` with the settings below);
@@ -18,11 +18,14 @@ import time
 import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)
 from asyncdepth_plugin.apis.study import run_study, study_paths
 
-# CPU-sized: cars and pedestrians (the rare Lyft classes have a handful of test boxes), the
-# compact depth branch (one CNN on per-pixel traversal statistics: +38 % step time instead
-# of +125 % for one ResNet per traversal), every 4th test frame.
-DEMO = dict(preset='demo', fmt='lyft', iters=800, variants=(), eval_frame_stride=4,
-            ablation_cells=[], figures=2,
+# CPU-sized: the 'study' world (the demo preset's small sensors, four routes per region:
+# on the one-route demo world both models learn the route by heart and the depth branch
+# transfers worse, docs/results.md), cars and pedestrians (the rare Lyft classes have a
+# handful of test boxes), the compact depth branch (one CNN on per-pixel traversal
+# statistics: 0.42 s a training step against the baseline's 0.27 s; one ResNet per
+# traversal: 0.99 s), every 8th test frame.
+DEMO = dict(preset='study', fmt='lyft', iters=1800, variants=(), eval_frame_stride=8,
+            ablation_cells=[], figures=2, workers=2,
             options=dict(classes=['car', 'pedestrian'], depth_featurizer_type='compact'))
 
 
