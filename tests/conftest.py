@@ -24,6 +24,20 @@ def run_python(args, timeout, env=None, cwd=REPO, check=True):
     return proc
 
 
+def lyft_tables_copy(raw_root, tmp_path, table, edit):
+    """A hard-linked copy of a SynthTown Lyft tree with one table rewritten by
+    ``edit(rows)``; returns (copy root, rows)."""
+    import json
+    copy = tmp_path / 'lyft'
+    subprocess.run(['cp', '-al', raw_root, str(copy)], check=True)
+    path = copy / 'v1.01-train' / 'v1.01-train' / f'{table}.json'
+    rows = json.loads(path.read_text())
+    edit(rows)
+    os.remove(path)                                 # a hard link: do not edit the original
+    path.write_text(json.dumps(rows))
+    return str(copy), rows
+
+
 @pytest.fixture(scope='session')
 def repo_root():
     return REPO

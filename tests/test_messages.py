@@ -1,13 +1,10 @@
 """Errors and log lines name the culprit: the table row, the flag, the sample, the setting."""
-import json
-import os
-import subprocess
 
 import mmengine
 import numpy as np
 import pytest
 import torch
-from conftest import run_python
+from conftest import lyft_tables_copy, run_python
 from mmdet3d.registry import DATASETS, METRICS, TRANSFORMS
 
 from asyncdepth_plugin.datasets import load_lidar_bin
@@ -16,16 +13,11 @@ from asyncdepth_plugin.datasets.traversals.store import StoreError
 
 
 def test_a_nan_pose_names_the_table_row_and_scene(synthtown_lyft, tmp_path):
-    copy = tmp_path / 'lyft'
-    subprocess.run(['cp', '-al', synthtown_lyft[0], str(copy)], check=True)
-    path = copy / 'v1.01-train' / 'v1.01-train' / 'ego_pose.json'
-    rows = json.loads(path.read_text())
-    rows[7]['translation'][1] = float('nan')
-    os.remove(path)                                 # a hard link: do not edit the original
-    path.write_text(json.dumps(rows))
+    copy, rows = lyft_tables_copy(synthtown_lyft[0], tmp_path, 'ego_pose',
+                                  lambda rows: rows[7]['translation'].__setitem__(1, np.nan))
     with pytest.raises(ValueError, match=rf"ego_pose {rows[7]['token']}: non-finite.*"
                                          r'sample_data \w+, scene \S+\)'):
-        create_lyft(str(copy), str(tmp_path / 'out'), progress=False)
+        create_lyft(copy, str(tmp_path / 'out'), progress=False)
 
 
 def test_a_negative_seed_names_the_flag(tmp_path):

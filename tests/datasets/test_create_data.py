@@ -11,7 +11,7 @@ import mmengine
 import numpy as np
 import pytest
 import torch
-from conftest import run_python
+from conftest import lyft_tables_copy, run_python
 from lyft_dataset_sdk.lyftdataset import LyftDataset
 from mmdet3d.registry import DATASETS
 from mmengine.registry import init_default_scope
@@ -274,20 +274,8 @@ def test_a_bad_out_is_named_before_any_work(synthtown_lyft, tmp_path):
         assert str(out) in proc.stderr and 'infos' not in proc.stderr   # no bar: no work
 
 
-def _tables_copy(synthtown_lyft, tmp_path, table, edit):
-    """A hard-linked copy of the tiny Lyft tree with one table rewritten by ``edit``."""
-    copy = tmp_path / 'lyft'
-    subprocess.run(['cp', '-al', synthtown_lyft[0], str(copy)], check=True)
-    path = copy / 'v1.01-train' / 'v1.01-train' / f'{table}.json'
-    rows = json.loads(path.read_text())
-    edit(rows)
-    os.remove(path)                                 # a hard link: do not edit the original
-    path.write_text(json.dumps(rows))
-    return str(copy), rows
-
-
 def test_a_broken_sample_chain_names_scene_table_and_token(synthtown_lyft, tmp_path):
-    root, rows = _tables_copy(synthtown_lyft, tmp_path, 'scene',
+    root, rows = lyft_tables_copy(synthtown_lyft[0], tmp_path, 'scene',
                               lambda rows: rows[1].update(first_sample_token='f' * 64))
     proc = run_python(['tools/create_data.py', 'lyft', '--root', root, '--out',
                        str(tmp_path / 'out'), '--no-progress'], timeout=300, check=False)
@@ -302,7 +290,7 @@ def test_the_filter_that_emptied_the_tree_is_named(synthtown_lyft, tmp_path):
         for r in rows:
             if r.get('width'):
                 r['width'] = 1920
-    root, _ = _tables_copy(synthtown_lyft, tmp_path, 'sample_data', wide)
+    root, _ = lyft_tables_copy(synthtown_lyft[0], tmp_path, 'sample_data', wide)
     with pytest.raises(ValueError, match=r'no scene left.*by "1920-wide cameras" '
                                          r'\(--keep-1920 keeps them\)'):
         create_lyft(root, str(tmp_path / 'out'), progress=False)
