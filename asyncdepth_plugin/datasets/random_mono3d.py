@@ -20,6 +20,7 @@ from mmdet3d.registry import DATASETS
 from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes
 from mmengine.dataset import BaseDataset
 
+from ..structures import image_extent, project_to_image
 from ..utils import dump_atomic
 
 __all__ = ['RandomMono3DDataset']
@@ -129,13 +130,9 @@ class RandomMono3DDataset(BaseDataset):
             box = CameraInstance3DBoxes(
                 torch.tensor([[x, 1.6, depth, *lhw, rng.uniform(-np.pi, np.pi)]],
                              dtype=torch.float32))
-            corners = box.corners[0].numpy()
-            uvz = corners @ cam2img[:3, :3].T
-            uv = uvz[:, :2] / uvz[:, 2:3]
-            x0, y0 = np.clip(uv.min(0), 0, [w - 1, h - 1])
-            x1, y1 = np.clip(uv.max(0), 0, [w - 1, h - 1])
-            c = box.gravity_center[0].numpy() @ cam2img[:3, :3].T
-            center = c[:2] / c[2]
+            x0, y0, x1, y1 = image_extent(box.corners[0].numpy(), cam2img, (h, w))
+            uv, z = project_to_image(box.gravity_center.numpy(), cam2img)
+            center = uv[0]
             if x1 - x0 < 2 or y1 - y0 < 2 or not (0 <= center[0] < w and 0 <= center[1] < h):
                 continue
             colour = np.array([60 + 190 * (label + 1) / len(classes), 200, 255 - 40 * label])
@@ -144,7 +141,7 @@ class RandomMono3DDataset(BaseDataset):
             labels.append(label)
             rects.append([x0, y0, x1, y1])
             centers.append(center)
-            depths.append(c[2])
+            depths.append(z[0])
         k = len(boxes)
         box_arr = np.zeros((k, self.box_code_size), dtype=np.float32)
         if k:

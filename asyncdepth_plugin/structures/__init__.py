@@ -1,3 +1,14 @@
+from .augmentation import (
+                           as_matrix4,
+                           hflip_map,
+                           image_aug_matrix,
+                           lidar_aug_matrix,
+                           pixel_map,
+                           projective_pixel_map,
+)
 from .box_transforms import transform_lidar_boxes
+from .projection import compose_lidar2img, image_extent, project_to_image
 
-__all__ = ['transform_lidar_boxes']
+__all__ = ['transform_lidar_boxes', 'as_matrix4', 'pixel_map', 'hflip_map',
+           'projective_pixel_map', 'lidar_aug_matrix', 'image_aug_matrix',
+           'compose_lidar2img', 'project_to_image', 'image_extent']

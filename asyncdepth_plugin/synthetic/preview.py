@@ -9,6 +9,7 @@ import os.path as osp
 
 import numpy as np
 
+from ..structures import project_to_image
 from ..utils import atomic_write
 from .simulate import simulate_frame
 
@@ -55,8 +56,7 @@ def write_previews(world, out_dir, drive=0, frame=None):
         global2cam = np.linalg.inv(fr.ego2global @ cam.cam2ego)
         pc = pts @ global2cam[:3, :3].T + global2cam[:3, 3]
         front = pc[:, 2] > 0.5
-        uv = pc[front] @ cam.K.T
-        uv = uv[:, :2] / uv[:, 2:3]
+        uv, _ = project_to_image(pc[front], cam.K)
         inside = (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0) & (uv[:, 1] < h)
         ax.imshow(img)
         sc = ax.scatter(uv[inside, 0], uv[inside, 1], c=pc[front][inside, 2], s=0.25,
@@ -65,8 +65,7 @@ def write_previews(world, out_dir, drive=0, frame=None):
             cc = _box_corners(b) @ global2cam[:3, :3].T + global2cam[:3, 3]
             if (cc[:, 2] < 0.5).any():
                 continue
-            p = cc @ cam.K.T
-            p = p[:, :2] / p[:, 2:3]
+            p, _ = project_to_image(cc, cam.K)
             if not ((p[:, 0] > 0) & (p[:, 0] < w) & (p[:, 1] > 0) & (p[:, 1] < h)).any():
                 continue
             for i, j in _EDGES:

@@ -17,7 +17,7 @@ from mmdet3d.structures import Box3DMode, LiDARInstance3DBoxes
 from nuscenes.utils.geometry_utils import transform_matrix
 from pyquaternion import Quaternion
 
-from ...structures import transform_lidar_boxes
+from ...structures import image_extent, project_to_image, transform_lidar_boxes
 from ..lidar_io import load_lidar_bin
 
 __all__ = ['sensor_poses', 'frame_info', 'global_boxes_of', 'count_lidar_points']
@@ -74,21 +74,17 @@ def _cam_instances(boxes_lidar, labels, lidar2cam, cam2img, hw):
         Box3DMode.CAM, rt_mat=torch.tensor(lidar2cam, dtype=torch.float32), correct_yaw=True)
     corners = cam.corners.numpy()                               # (N, 8, 3)
     centres = cam.gravity_center.numpy()
-    k = np.asarray(cam2img, dtype=np.float64)[:3, :3]
     h, w = hw
+    centres_2d, _ = project_to_image(centres, cam2img)
     out = []
     for i in range(len(cam)):
         depth = float(centres[i, 2])
         if depth <= 0.5 or (corners[i, :, 2] <= 0.1).any():
             continue
-        c2d = centres[i] @ k.T
-        c2d = c2d[:2] / c2d[2]
+        c2d = centres_2d[i]
         if not (0 <= c2d[0] < w and 0 <= c2d[1] < h):
             continue
-        uv = corners[i] @ k.T
-        uv = uv[:, :2] / uv[:, 2:3]
-        x0, y0 = np.clip(uv.min(0), 0, [w - 1, h - 1])
-        x1, y1 = np.clip(uv.max(0), 0, [w - 1, h - 1])
+        x0, y0, x1, y1 = image_extent(corners[i], cam2img, hw)
         out.append(dict(bbox=[float(x0), float(y0), float(x1), float(y1)],
                         bbox_label=int(labels[i]), bbox_3d=cam.tensor[i].tolist(),
                         bbox_label_3d=int(labels[i]), center_2d=[float(c2d[0]), float(c2d[1])],

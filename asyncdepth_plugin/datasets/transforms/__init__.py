@@ -1,7 +1,8 @@
+from ...structures import image_aug_matrix
 from .image_aug import RandomImageAug3D
 from .packing import PackAsyncDepthInputs
 from .past_traversals import LoadPastTraversals, PastTraversalNoise
-from .render_depth_maps import AsyncDepthRenderer, image_aug_matrix
+from .render_depth_maps import AsyncDepthRenderer
 
 __all__ = ['LoadPastTraversals', 'PastTraversalNoise', 'AsyncDepthRenderer', 'image_aug_matrix',
            'PackAsyncDepthInputs', 'RandomImageAug3D']

@@ -8,6 +8,7 @@ import numpy as np
 from mmcv.transforms import BaseTransform
 from mmdet3d.registry import TRANSFORMS
 
+from ...structures import as_matrix4
 from ..traversals.store import FrameCache, StoreError
 
 __all__ = ['LoadPastTraversals', 'PastTraversalNoise']
@@ -25,7 +26,9 @@ class LoadPastTraversals(BaseTransform):
     """Load up to ``num_traversals`` past traversals of the sample from the traversal store.
 
     Each traversal's frames (one per along-road offset) are moved into the CURRENT LiDAR
-    frame (``inv(lidar2global) @ past_lidar2global``) and concatenated.
+    frame (``inv(lidar2global) @ past_lidar2global``) and concatenated. Where a scene
+    augmentation already ran (``lidar_aug_matrix`` recorded, ``RandomSceneAug3D``), they
+    are moved on into its augmented frame, so the two transforms may come in any order.
 
     Selection: ``select='random'`` (training) draws a random subset of the best
     ``top_k`` traversals (all when None); ``select='first'`` (testing) always takes the
@@ -80,6 +83,9 @@ class LoadPastTraversals(BaseTransform):
         store = results['traversal_store']
         cur = np.asarray(results['lidar2global'], dtype=np.float64)
         global2cur = np.linalg.inv(cur)
+        aug = results.get('lidar_aug_matrix')
+        if aug is not None:         # a scene augmentation already ran: join its frame
+            global2cur = as_matrix4(aug) @ global2cur
         chosen = self._choose(results.get('past_traversals', []))
         points = []
         for trav in chosen:
