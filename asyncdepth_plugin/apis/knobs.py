@@ -162,6 +162,15 @@ def _apply_model(cfg):
     head = model.get('bbox_head') if isinstance(model, dict) else None
     if cfg.get('classes') is not None and isinstance(head, dict) and 'num_classes' in head:
         head['num_classes'] = len(cfg.classes)
+    if cfg.get('classes') is not None and isinstance(head, dict) and 'tasks' in head:
+        # CenterHead: each task keeps its classes that are detected, in the knob's order
+        keep = list(cfg.classes)
+        tasks = [dict(num_class=len(names), class_names=names) for names in
+                 ([c for c in keep if c in t['class_names']] for t in head['tasks']) if names]
+        missing = [c for c in keep if not any(c in t['class_names'] for t in tasks)]
+        if missing:
+            raise KeyError(f'knob classes: {missing} are in no task of the CenterHead')
+        head['tasks'] = tasks
     if not isinstance(model, dict) or 'depth_featurizer' not in model:
         return
     kind = cfg.get('depth_featurizer_type')

@@ -10,7 +10,10 @@ from mmdet3d.models.detectors import FCOSMono3D
 from mmdet3d.registry import MODELS
 from mmengine.logging import print_log
 
-__all__ = ['AsyncDepthMixin', 'AsyncDepthFCOSMono3D', 'asyncdepth_detector']
+from .lss_detector import LSSDetector
+
+__all__ = ['AsyncDepthMixin', 'AsyncDepthFCOSMono3D', 'AsyncDepthLSSDetector',
+           'asyncdepth_detector']
 
 
 class AsyncDepthMixin:
@@ -20,7 +23,9 @@ class AsyncDepthMixin:
     The head's width follows the depth branch: when ``bbox_head.in_channels`` is the
     image neck's ``out_channels`` (the unchanged detector's value), it is set to the fused
     width (``fusion.fused_channels(neck, featurizer)``: 256 + 128 = 384 for the learned
-    featurizer, 256 + 1 for Down.+Avg.); any other value must equal the fused width.
+    featurizer, 256 + 1 for Down.+Avg.); any other value must equal the fused width. A
+    base class may name other configs in ``fused_input = (head_key, neck_key)``:
+    LSSDetector widens ``view_transform`` from ``img_neck``.
 
     Args:
         depth_featurizer (dict): A DepthFeaturizer (or DownsampleAverage) config.
@@ -30,7 +35,11 @@ class AsyncDepthMixin:
 
     def __init__(self, depth_featurizer: dict, fusion: dict, **kwargs):
         featurizer, fuser = MODELS.build(depth_featurizer), MODELS.build(fusion)
-        kwargs = _widen_head(kwargs, featurizer, fuser)
+        # a base detector names (the config whose in_channels takes the fused width, the
+        # config whose out_channels is the image width) in ``fused_input``; LSSDetector:
+        # ('view_transform', 'img_neck')
+        keys = getattr(self, 'fused_input', ('bbox_head', 'neck'))
+        kwargs = _widen_head(kwargs, featurizer, fuser, *keys)
         super().__init__(**kwargs)
         self.depth_featurizer = featurizer
         self.fusion = fuser
@@ -46,9 +55,9 @@ class AsyncDepthMixin:
         return self.fusion(tuple(img_feats), depth_feats)
 
 
-def _widen_head(kwargs, featurizer, fusion):
-    """``kwargs`` with ``bbox_head.in_channels`` set to the fused width (see the mixin)."""
-    head, neck = kwargs.get('bbox_head'), kwargs.get('neck')
+def _widen_head(kwargs, featurizer, fusion, head_key='bbox_head', neck_key='neck'):
+    """``kwargs`` with ``<head_key>.in_channels`` set to the fused width (see the mixin)."""
+    head, neck = kwargs.get(head_key), kwargs.get(neck_key)
     depth_c = getattr(featurizer, 'out_channels', None)
     if not (isinstance(head, dict) and 'in_channels' in head and isinstance(neck, dict)
             and isinstance(neck.get('out_channels'), int) and depth_c):
@@ -58,17 +67,23 @@ def _widen_head(kwargs, featurizer, fusion):
     if head['in_channels'] == fused:
         return kwargs
     if head['in_channels'] != img_c:
-        raise ValueError(f'bbox_head.in_channels is {head["in_channels"]}, but the fused '
+        raise ValueError(f'{head_key}.in_channels is {head["in_channels"]}, but the fused '
                          f'features have {fused} channels (image neck {img_c} + depth '
                          f'branch {depth_c}); leave it at {img_c} to have it set')
-    print_log(f'AsyncDepth: bbox_head.in_channels {img_c} -> {fused} (image {img_c} + '
+    print_log(f'AsyncDepth: {head_key}.in_channels {img_c} -> {fused} (image {img_c} + '
               f'depth {depth_c})', logger='current')
-    return dict(kwargs, bbox_head=dict(head, in_channels=fused))
+    return dict(kwargs, **{head_key: dict(head, in_channels=fused)})
 
 
 @MODELS.register_module()
 class AsyncDepthFCOSMono3D(AsyncDepthMixin, FCOSMono3D):
     """FCOS3D + AsyncDepth."""
+
+
+@MODELS.register_module()
+class AsyncDepthLSSDetector(AsyncDepthMixin, LSSDetector):
+    """Lift-Splat + AsyncDepth: the depth features join the image features before the
+    depth net (the authors' placement; fusion ``depth_levels=[0]``: the stride-8 level)."""
 
 
 _COMPOSED = {}

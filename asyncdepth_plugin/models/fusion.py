@@ -23,12 +23,16 @@ class FusionConcat(BaseModule):
         depth_channels (int): C_d. Required with ``out_channels``.
         out_channels (int, optional): Channels after the 1x1 projection.
         num_levels (int): Number of levels (for the projections). Defaults to 5.
+        depth_levels (Sequence[int], optional): Which depth-featurizer levels are fused,
+            in order, with the image levels (Lift-Splat: ``[0]``, the stride-8 level of
+            the featurizer's FPN). Defaults to all, one per image level.
     """
 
     def __init__(self, img_channels=None, depth_channels=None, out_channels=None,
-                 num_levels=5, init_cfg=None):
+                 num_levels=5, depth_levels=None, init_cfg=None):
         super().__init__(init_cfg=init_cfg)
         self.out_channels = out_channels
+        self.depth_levels = None if depth_levels is None else [int(i) for i in depth_levels]
         if out_channels is not None:
             if img_channels is None or depth_channels is None:
                 raise ValueError('out_channels needs img_channels and depth_channels')
@@ -45,6 +49,11 @@ class FusionConcat(BaseModule):
     def forward(self, img_feats, depth_feats):
         """Args: img_feats, depth_feats: tuples of (B, C, h_l, w_l). Returns: the fused
         tuple, (B, C_i + C_d or out_channels, h_l, w_l) per level."""
+        if self.depth_levels is not None:
+            if max(self.depth_levels) >= len(depth_feats):
+                raise ValueError(f'depth_levels {self.depth_levels} but the depth branch '
+                                 f'gives {len(depth_feats)} levels')
+            depth_feats = tuple(depth_feats[i] for i in self.depth_levels)
         if len(img_feats) != len(depth_feats):
             raise ValueError(f'{len(img_feats)} image levels but {len(depth_feats)} depth '
                              'levels')

@@ -1,3 +1,5 @@
-from .render_depth import EMPTY_DEPTH, render_depth
+from .bev_pool import bev_cell_index, bev_pool, bev_pool_reference
+from .render_depth import CHUNK, EMPTY_DEPTH, REDUCTIONS, render_depth
 
-__all__ = ['render_depth', 'EMPTY_DEPTH']
+__all__ = ['render_depth', 'EMPTY_DEPTH', 'CHUNK', 'REDUCTIONS', 'bev_pool',
+           'bev_pool_reference', 'bev_cell_index']

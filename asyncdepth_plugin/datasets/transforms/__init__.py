@@ -3,6 +3,7 @@ from .image_aug import RandomImageAug3D
 from .packing import PackAsyncDepthInputs
 from .past_traversals import LoadPastTraversals, PastTraversalNoise
 from .render_depth_maps import AsyncDepthRenderer
+from .scene_aug import RandomSceneAug3D
 
 __all__ = ['LoadPastTraversals', 'PastTraversalNoise', 'AsyncDepthRenderer', 'image_aug_matrix',
-           'PackAsyncDepthInputs', 'RandomImageAug3D']
+           'PackAsyncDepthInputs', 'RandomImageAug3D', 'RandomSceneAug3D']

@@ -11,11 +11,12 @@ __all__ = ['PackAsyncDepthInputs']
 class PackAsyncDepthInputs(Pack3DDetInputs):
     """``Pack3DDetInputs`` that also accepts ``past_depth`` (T, H, W) and ``past_mask`` (T,)
     as model inputs (list them in ``keys``), and packs the frame ``token`` with the stock
-    meta keys (``AsyncDepthDetMetric`` matches predictions to ground truth by it);
+    meta keys (``AsyncDepthDetMetric`` matches predictions to ground truth by it) and the
+    augmentation records ``img_aug_matrix`` / ``lidar_aug_matrix`` (Lift-Splat's geometry);
     everything else is the stock behaviour."""
     INPUTS_KEYS = Pack3DDetInputs.INPUTS_KEYS + ['past_depth', 'past_mask']
     META_KEYS = tuple(inspect.signature(Pack3DDetInputs).parameters['meta_keys'].default) + (
-        'token', )
+        'token', 'img_aug_matrix', 'lidar_aug_matrix')
 
     def __init__(self, keys: tuple, meta_keys: tuple = META_KEYS) -> None:
         super().__init__(keys, meta_keys)
