@@ -1,0 +1,64 @@
+# Camera-only Lift-Splat at the authors' settings (BEVFusion's camera branch, from stock
+# parts; ../../../shared notes: method section 4): Swin-T (out 1-3) + FPN [192, 384, 768]
+# -> 256 at stride 8 (stock mmdet FPN, level 0, in place of BEVFusion's
+# GeneralizedLSSFPN), 118 depth bins [1, 60) step 0.5, 80 BEV channels on 0.4 m cells
+# downsampled x2, BEV blocks [2 x 128 s2, 2 x 256 s2, 2 x 512 s1] (stock SECOND) + an FPN
+# to 256 channels at grid / 8 (stock SECONDFPN), and the stock CenterHead: shared conv 64,
+# reg 2 / height 1 / dim 3 / rot 2 (velocity weight 0: CenterHead 1.4 always has a vel
+# branch), focal + L1 (0.25), gaussian overlap 0.1, min radius 2, 500 objects; test score
+# 0.1, pre 1000, post 83, NMS 0.2 ('rotate' for every task: mmdet3d 1.4 takes one type).
+# Depth supervision: the current keyframe LiDAR at feature resolution (nearest point),
+# smooth-L1 (beta 1), weight 1.
+# Pretrained Swin-T: a LOCAL checkpoint, model.img_backbone.init_cfg =
+# dict(type='Pretrained', checkpoint=PATH); nothing is downloaded.
+_base_ = ['./asyncdepth_branch.py']
+
+lss_tasks = [dict(num_class=1, class_names=[c]) for c in
+             ('car', 'truck', 'bus', 'bicycle', 'pedestrian')]
+model = dict(
+    type='LSSDetector',
+    data_preprocessor=dict(type='AsyncDepthDataPreprocessor', mean=[123.675, 116.28, 103.53],
+                           std=[58.395, 57.12, 57.375], bgr_to_rgb=True, pad_size_divisor=32),
+    img_backbone=dict(type='mmdet.SwinTransformer', embed_dims=96, depths=[2, 2, 6, 2],
+                      num_heads=[3, 6, 12, 24], window_size=7, mlp_ratio=4, qkv_bias=True,
+                      drop_rate=0.0, attn_drop_rate=0.0, drop_path_rate=0.2, patch_norm=True,
+                      out_indices=[1, 2, 3], with_cp=False, convert_weights=True,
+                      init_cfg=None),
+    img_neck=dict(type='mmdet.FPN', in_channels=[192, 384, 768], out_channels=256,
+                  num_outs=3),
+    img_feat_level=0,
+    # the BEV grid: written by LSSDetector into the view transform, head and coder
+    point_cloud_range=[-51.2, -51.2, -5.0, 51.2, 51.2, 3.0], cell_size=[0.4, 0.4],
+    bev_out_stride=4,
+    view_transform=dict(type='LSSViewTransform', in_channels=256, out_channels=80,
+                        feat_stride=8, dbound=(1.0, 60.0, 0.5), downsample=2,
+                        depth_loss_weight=1.0, depth_loss_beta=1.0),
+    bev_backbone=dict(type='SECOND', in_channels=80, out_channels=[128, 256, 512],
+                      layer_nums=[2, 2, 2], layer_strides=[2, 2, 1],
+                      norm_cfg=dict(type='BN', eps=1e-3, momentum=0.01),
+                      conv_cfg=dict(type='Conv2d', bias=False)),
+    bev_neck=dict(type='SECONDFPN', in_channels=[128, 256, 512], out_channels=[128, 64, 64],
+                  upsample_strides=[0.5, 1, 1], norm_cfg=dict(type='BN', eps=1e-3,
+                                                              momentum=0.01),
+                  upsample_cfg=dict(type='deconv', bias=False), use_conv_for_no_stride=True),
+    bbox_head=dict(
+        type='CenterHead', in_channels=256, tasks=lss_tasks,
+        common_heads=dict(reg=(2, 2), height=(1, 2), dim=(3, 2), rot=(2, 2), vel=(2, 2)),
+        share_conv_channel=64,
+        bbox_coder=dict(type='CenterPointBBoxCoder', max_num=500, score_threshold=0.1,
+                        code_size=9),
+        separate_head=dict(type='SeparateHead', init_bias=-2.19, final_kernel=3),
+        loss_cls=dict(type='mmdet.GaussianFocalLoss', reduction='mean'),
+        loss_bbox=dict(type='mmdet.L1Loss', reduction='mean', loss_weight=0.25),
+        norm_bbox=True),
+    train_cfg=dict(dense_reg=1, gaussian_overlap=0.1, max_objs=500, min_radius=2,
+                   # reg 2, height 1, dim 3, rot 2, vel 2: no velocity in Lyft / Ithaca365
+                   code_weights=[1.0] * 8 + [0.0, 0.0]),
+    test_cfg=dict(max_per_img=500, max_pool_nms=False, min_radius=[4, 12, 10, 1, 0.85],
+                  score_threshold=0.1, nms_type='rotate', pre_max_size=1000,
+                  post_max_size=83, nms_thr=0.2))
+
+# AsyncDepth (./asyncdepth_branch.py: the authors' ResNet-18 + FPN 128 on raw metres):
+# its stride-8 level joins the image features before the depth net (256 + 128 = 384).
+asyncdepth_model = dict(type='AsyncDepthLSSDetector',
+                        fusion=dict(type='FusionConcat', depth_levels=[0]))
