@@ -10,9 +10,14 @@ from mmdet3d.utils import register_all_modules
 import asyncdepth_plugin  # noqa: F401
 from asyncdepth_plugin.datasets.transforms.image_aug import sample_image_aug
 from asyncdepth_plugin.ops import render_depth
-from asyncdepth_plugin.structures import (as_matrix4, compose_lidar2img, image_extent,
-                                          lidar_aug_matrix, project_to_image,
-                                          projective_pixel_map)
+from asyncdepth_plugin.structures import (
+    as_matrix4,
+    compose_lidar2img,
+    image_extent,
+    lidar_aug_matrix,
+    project_to_image,
+    projective_pixel_map,
+)
 
 register_all_modules(init_default_scope=True)
 

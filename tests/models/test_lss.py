@@ -1,0 +1,254 @@
+"""Lift-Splat: BEV pooling, the frustum geometry under both augmentations, CenterHead's
+x / y layout, depth supervision, and both pipelines through the real Runner."""
+import copy
+import glob
+import json
+import os.path as osp
+
+import numpy as np
+import pytest
+import torch
+from conftest import REPO
+from mmdet3d.registry import MODELS, RUNNERS, TRANSFORMS
+from mmdet3d.structures import LiDARInstance3DBoxes
+from mmdet3d.utils import register_all_modules
+from mmengine.config import Config
+from mmengine.structures import InstanceData
+
+import asyncdepth_plugin  # noqa: F401
+from asyncdepth_plugin.apis.knobs import apply_knobs
+from asyncdepth_plugin.datasets.transforms.image_aug import sample_image_aug
+from asyncdepth_plugin.ops import bev_cell_index, bev_pool, bev_pool_reference
+from asyncdepth_plugin.structures import compose_lidar2img, lidar_aug_matrix
+
+register_all_modules(init_default_scope=True)
+
+NAME = 'r18-scratch_second_centerhead_1xb2-3000it_synthtown-lyft.py'
+BASELINE = osp.join(REPO, 'configs', 'lss', 'lss_' + NAME)
+ASYNCDEPTH = osp.join(REPO, 'configs', 'asyncdepth', 'lss-asyncdepth_' + NAME)
+LIDAR2CAM = np.array([[0.0, -1, 0, 0], [0, 0, -1, 0], [1, 0, 0, 0], [0, 0, 0, 1]])
+K = np.array([[60.0, 0, 64], [0, 60, 48], [0, 0, 1]])
+
+
+@pytest.mark.parametrize('device', ['cpu'] + (['cuda'] if torch.cuda.is_available() else []))
+def test_bev_pool_equals_a_loop_in_values_and_gradients(device):
+    g = torch.Generator().manual_seed(0)
+    m, c, b, grid = 2000, 5, 3, (7, 11)
+    feats = torch.randn(m, c, generator=g, dtype=torch.float64).to(device)
+    bidx = torch.randint(0, b, (m,), generator=g).to(device)
+    iy = torch.randint(0, grid[0], (m,), generator=g).to(device)
+    ix = torch.randint(0, grid[1], (m,), generator=g).to(device)
+    a = feats.clone().requires_grad_(True)
+    r = feats.clone().requires_grad_(True)
+    out = bev_pool(a, bidx, ix, iy, b, grid)
+    ref = bev_pool_reference(r, bidx, ix, iy, b, grid)
+    assert out.shape == (b, c, *grid)
+    torch.testing.assert_close(out, ref)
+    w = torch.randn(out.shape, generator=g, dtype=torch.float64).to(device)
+    (out * w).sum().backward()
+    (ref * w).sum().backward()
+    torch.testing.assert_close(a.grad, r.grad)
+    # the gradient of a point is the weight of its cell
+    torch.testing.assert_close(a.grad[0], w[bidx[0], :, iy[0], ix[0]])
+
+
+def _view_transform(**kw):
+    cfg = dict(type='LSSViewTransform', in_channels=1, out_channels=2, feat_stride=8,
+               pc_range=[-20.0, -20.0, -5.0, 20.0, 20.0, 3.0], cell_size=[0.5, 0.5],
+               dbound=(1.0, 30.0, 0.5))
+    cfg.update(kw)
+    return MODELS.build(cfg)
+
+
+def test_a_hand_placed_point_lands_in_its_bev_cell_after_image_and_3d_augmentation():
+    vt = _view_transform()
+    s, (i, j), k = vt.feat_stride, (5, 9), 25            # feature pixel, depth bin
+    d = float(vt.bin_depths[k])
+    rng = np.random.default_rng(3)
+    m3, _ = sample_image_aug((96, 128), (80, 112), (0.8, 1.1), (0.0, 0.1), (-5, 5), True,
+                             True, rng)
+    img_aug = np.eye(4)
+    img_aug[:2, :2], img_aug[:2, 3] = m3[:2, :2], m3[:2, 2]
+    aug = lidar_aug_matrix(rotation=0.5, scale=1.05, flip_x=True, translation=[0.3, -0.2, 0])
+    # by hand, backwards: the pixel centre in the final image -> the original image ->
+    # the camera ray at depth d -> the LiDAR frame -> the augmented scene
+    uv = np.linalg.inv(m3) @ np.array([(j + 0.5) * s, (i + 0.5) * s, 1.0])
+    cam = d * (np.linalg.inv(K) @ np.array([uv[0], uv[1], 1.0]))
+    point = aug @ (np.linalg.inv(LIDAR2CAM) @ np.append(cam, 1.0))
+    lidar2img = torch.tensor(compose_lidar2img(K, LIDAR2CAM, img_aug, aug)[None, None],
+                             dtype=torch.float32)
+    fr = vt.frustum(lidar2img, (10, 14))
+    np.testing.assert_allclose(fr[0, 0, k, i, j].numpy(), point[:3], atol=1e-3)
+    # the whole transform: all depth mass at bin k, context 1 at pixel (i, j) only
+    with torch.no_grad():
+        vt.depth_net.weight.zero_()
+        vt.depth_net.bias.zero_()
+        vt.depth_net.bias[k] = 50.0
+        vt.depth_net.weight[vt.num_bins, 0] = 1.0
+    feats = torch.zeros(1, 1, 10, 14)
+    feats[0, 0, i, j] = 1.0
+    bev, depth = vt(feats, lidar2img)
+    assert depth.shape == (1, vt.num_bins, 10, 14)
+    ix, iy, inside = bev_cell_index(torch.tensor(point[None, :3]), vt.pc_range, vt.cell_size)
+    assert inside.all()
+    nz = (bev[0, 0] > 1e-6).nonzero().tolist()            # other bins carry e^-50
+    assert nz == [[int(iy), int(ix)]]                      # row y, column x
+    assert bev[0, 0, iy, ix].item() == pytest.approx(1.0, abs=1e-4)
+
+
+def _model(config=BASELINE, **knobs):
+    cfg = Config.fromfile(config)
+    cfg.merge_from_dict(knobs)
+    return MODELS.build(apply_knobs(cfg).model)
+
+
+def test_centerhead_layout_a_box_at_plus_x_plus_y_stays_there():
+    model = _model()
+    head = model.bbox_head
+    factor = head.train_cfg['out_size_factor']
+    pcr, cell = model.view_transform.pc_range, model.view_transform.cell_size
+    box = torch.tensor([[20.0, 10.0, -1.0, 4.0, 2.0, 1.5, 0.3, 0.0, 0.0]])
+    gt = InstanceData(bboxes_3d=LiDARInstance3DBoxes(box, box_dim=9),
+                      labels_3d=torch.tensor([0]))
+    heatmaps = head.get_targets([gt])[0]
+    peak = (heatmaps[0][0, 0] == 1).nonzero().tolist()
+    row, col = int((10.0 - pcr[1]) / cell[1] / factor), int((20.0 - pcr[0]) / cell[0] / factor)
+    assert peak == [[row, col]]                              # heatmap (Y, X)
+    # the pooled BEV cell of a point there, after the view transform's downsampling
+    ix, iy, _ = bev_cell_index(torch.tensor([[20.0, 10.0, 0.0]]), pcr, cell)
+    assert (int(iy) // factor, int(ix) // factor) == (row, col)
+    # and a heatmap peak there decodes to a box at +x, +y
+    fy, fx = model.view_transform.bev_shape
+    preds = []
+    for task in head.task_heads:
+        n = 1                                               # one class per task
+        d = dict(reg=torch.full((1, 2, fy, fx), 0.5), height=torch.zeros(1, 1, fy, fx),
+                 dim=torch.zeros(1, 3, fy, fx), rot=torch.zeros(1, 2, fy, fx),
+                 vel=torch.zeros(1, 2, fy, fx), heatmap=torch.full((1, n, fy, fx), -10.0))
+        preds.append([d])
+    preds[0][0]['rot'][:, 1] = 1.0
+    preds[0][0]['heatmap'][0, 0, row, col] = 10.0
+    for p in preds[1:]:
+        p[0]['rot'][:, 1] = 1.0
+    meta = dict(box_type_3d=LiDARInstance3DBoxes)
+    out = head.predict_by_feat(tuple(preds), [meta])[0]
+    best = out['scores_3d'].argmax()
+    centre = out['bboxes_3d'].tensor[best, :2]
+    assert out['labels_3d'][best] == 0
+    torch.testing.assert_close(centre, torch.tensor([20.0, 10.0]), atol=cell[0] * factor,
+                               rtol=0)
+
+
+def test_depth_targets_keep_the_nearest_point_and_the_loss_is_zero_when_right():
+    vt = _view_transform(in_channels=4)
+    lidar2img = torch.tensor(compose_lidar2img(K, LIDAR2CAM)[None, None], dtype=torch.float32)
+    # two points on the ray of feature pixel (3, 4), at 10 m and 20 m, and one at 40 m
+    uv = np.array([(4 + 0.5) * 8, (3 + 0.5) * 8, 1.0])
+    ray = np.linalg.inv(LIDAR2CAM)[:3, :3] @ (np.linalg.inv(K) @ uv)
+    pts = torch.tensor(np.stack([ray * 10, ray * 20, ray * 40 / ray[0] * ray[0]]),
+                       dtype=torch.float32)
+    target = vt.depth_targets([pts], lidar2img, (6, 8))
+    assert target.shape == (1, 6, 8)
+    assert target[0, 3, 4].item() == pytest.approx(10.0, abs=1e-4)
+    assert (target >= 0).sum() == 1
+    k = int((vt.bin_depths - 10.0).abs().argmin())
+    probs = torch.zeros(1, vt.num_bins, 6, 8)
+    probs[:, k] = 1.0
+    assert vt.depth_loss(probs, target).item() == pytest.approx(0.0, abs=1e-6)
+    probs = torch.zeros(1, vt.num_bins, 6, 8)
+    probs[:, -1] = 1.0
+    assert vt.depth_loss(probs, target).item() > 5
+
+
+def test_scene_augmentation_moves_everything_and_leaves_the_depth_maps_as_they_were():
+    rng = np.random.default_rng(0)
+    past = [rng.uniform([5, -3, -1], [25, 3, 2], (400, 3)).astype(np.float32)]
+    boxes = LiDARInstance3DBoxes(torch.tensor([[12.0, 1.0, -1.0, 4, 2, 1.5, 0.2]]))
+    base = dict(past_points=past, past_mask=np.array([True]), lidar2cam=[LIDAR2CAM],
+                cam2img=[K], ori_cam2img=[K], img_shape=(96, 128))
+    render = TRANSFORMS.build(dict(type='AsyncDepthRenderer'))
+    plain = render(copy.deepcopy(base))['past_depth']
+    np.random.seed(1)
+    aug = TRANSFORMS.build(dict(type='RandomSceneAug3D', rot_range=(-0.4, 0.4),
+                                scale_range=(0.9, 1.1), translation_std=(0.5, 0.5, 0.1),
+                                flip_x_ratio=0.5, flip_y_ratio=0.5))
+    res = aug(dict(copy.deepcopy(base), gt_bboxes_3d=boxes.clone()))
+    m = res['lidar_aug_matrix']
+    assert not np.allclose(m, np.eye(4))
+    np.testing.assert_allclose(res['past_points'][0], past[0] @ m[:3, :3].T + m[:3, 3],
+                               atol=1e-4)
+    centre = m @ np.append(boxes.gravity_center[0].numpy(), 1.0)
+    np.testing.assert_allclose(res['gt_bboxes_3d'].gravity_center[0].numpy(), centre[:3],
+                               atol=1e-4)
+    moved = render(res)['past_depth']
+    assert plain.shape == moved.shape == (1, 1, 96, 128)
+    # the renderer undoes the scene augmentation: the camera sees the same maps
+    assert (plain != moved).float().mean() < 0.01 and (plain > 0).sum() > 100
+
+
+def test_knob_classes_keeps_the_tasks_of_the_detected_classes():
+    cfg = Config.fromfile(BASELINE)
+    cfg.merge_from_dict(dict(classes=['pedestrian', 'car']))
+    tasks = apply_knobs(cfg).model.bbox_head.tasks
+    assert [t['class_names'] for t in tasks] == [['car'], ['pedestrian']]
+    cfg = Config.fromfile(BASELINE)
+    cfg.merge_from_dict(dict(classes=['tram']))
+    with pytest.raises(KeyError, match="\\['tram'\\] are in no task"):
+        apply_knobs(cfg)
+
+
+def test_a_velocity_weight_is_refused():
+    cfg = Config.fromfile(BASELINE)
+    cfg.model.train_cfg.code_weights = [1.0] * 10
+    with pytest.raises(ValueError, match='velocity weights 0'):
+        MODELS.build(cfg.model)
+
+
+@pytest.mark.parametrize('config', [BASELINE, ASYNCDEPTH], ids=['lss', 'lss-asyncdepth'])
+def test_trains_and_is_evaluated_by_the_metric_through_the_runner(config, lyft_data_root,
+                                                                  tmp_path):
+    cfg = Config.fromfile(config)
+    cfg.merge_from_dict(dict(data_root=lyft_data_root, max_iters=2))
+    cfg.work_dir = str(tmp_path)
+    cfg.model.test_cfg.score_threshold = 0.0
+    cfg.model.bbox_head.bbox_coder.score_threshold = 0.0
+    cfg.train_dataloader.update(batch_size=2, num_workers=0, persistent_workers=False)
+    for name in ('val_dataloader', 'test_dataloader'):
+        cfg[name].update(num_workers=0, persistent_workers=False)
+    runner = RUNNERS.build(cfg)
+    runner._val_dataloader['dataset']['indices'] = 2
+    before = {n: p.detach().clone() for n, p in runner.model.named_parameters()}
+    runner.train()
+    model = runner.model
+    changed = {n for n, p in model.named_parameters() if not torch.equal(before[n], p)}
+    for part in ('img_backbone.', 'view_transform.depth_net.', 'bev_backbone.', 'bbox_head.'):
+        assert any(n.startswith(part) for n in changed), part
+    ad = config == ASYNCDEPTH
+    assert any(n.startswith('depth_featurizer.') for n in changed) == ad
+    assert model.view_transform.depth_net.in_channels == (192 if ad else 64)
+    res = json.load(open(glob.glob(osp.join(str(tmp_path), '*', 'asyncdepth_eval',
+                                            'metrics.json'))[0]))
+    assert sum(res['num_pred']['0-50'].values()) > 0
+    # a training batch: six cameras, per-camera depth maps aligned with the images
+    batch = next(iter(runner.train_dataloader))
+    data = model.data_preprocessor(batch, True)
+    assert data['inputs']['imgs'].shape[1:3] == (6, 3)
+    if ad:
+        assert data['inputs']['past_depth'].shape[:3] == (2, 6, 5)
+        assert data['inputs']['past_depth'].shape[-2:] == data['inputs']['imgs'].shape[-2:]
+    losses = model(**data, mode='loss')
+    assert {'loss_depth', 'task0.loss_heatmap', 'task0.loss_bbox'} <= set(losses)
+    model.eval()
+    val = next(iter(runner.val_dataloader))
+    with torch.no_grad():
+        a = model(**model.data_preprocessor(val, False), mode='predict')
+        b = model(**model.data_preprocessor(val, False), mode='predict')
+    boxes = a[0].pred_instances_3d.bboxes_3d
+    assert boxes.tensor.shape[1] == 7 and len(boxes) > 0
+    assert torch.equal(boxes.tensor, b[0].pred_instances_3d.bboxes_3d.tensor)
+
+
+def test_a_monocular_batch_is_refused_with_the_fix():
+    model = _model()
+    with pytest.raises(ValueError, match='LoadMultiViewImageFromFiles'):
+        model.extract_feat(dict(imgs=torch.zeros(1, 3, 32, 32)))
