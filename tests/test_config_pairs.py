@@ -11,18 +11,27 @@ from asyncdepth_plugin.apis import apply_knobs
 
 ASYNCDEPTH_STEPS = {'LoadPastTraversals', 'PastTraversalNoise', 'AsyncDepthRenderer'}
 DEPTH_KEYS = {'past_depth', 'past_mask'}
-FCOS3D_PAIRS = sorted(glob.glob(osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_*')))
+# detector prefix -> (baseline model type, AsyncDepth model type)
+DETECTORS = {'fcos3d': ('FCOSMono3D', 'AsyncDepthFCOSMono3D'),
+             'lss': ('LSSDetector', 'AsyncDepthLSSDetector')}
+PAIRS = sorted(p for det in DETECTORS for p in glob.glob(
+    osp.join(REPO, 'configs', 'asyncdepth', f'{det}-asyncdepth_*')))
+
+
+def detector_of(path):
+    return osp.basename(path).split('-asyncdepth_')[0]
 
 
 def baseline_of(path):
-    return osp.join(REPO, 'configs', 'fcos3d',
-                    osp.basename(path).replace('fcos3d-asyncdepth_', 'fcos3d_'))
+    det = detector_of(path)
+    return osp.join(REPO, 'configs', det,
+                    osp.basename(path).replace(f'{det}-asyncdepth_', f'{det}_'))
 
 
 def strip_asyncdepth(cfg):
     d = cfg.to_dict()
     model = d['model']
-    assert model.pop('type') in ('AsyncDepthFCOSMono3D', 'FCOSMono3D')
+    assert model.pop('type') in {t for pair in DETECTORS.values() for t in pair}
     model.pop('depth_featurizer', None)
     model.pop('fusion', None)
     for loader in ('train_dataloader', 'val_dataloader', 'test_dataloader'):
@@ -36,15 +45,17 @@ def strip_asyncdepth(cfg):
 
 
 def test_there_are_pairs():
-    assert len(FCOS3D_PAIRS) >= 4
+    assert sum(detector_of(p) == 'fcos3d' for p in PAIRS) >= 4
+    assert sum(detector_of(p) == 'lss' for p in PAIRS) >= 4
 
 
-@pytest.mark.parametrize('path', FCOS3D_PAIRS, ids=osp.basename)
+@pytest.mark.parametrize('path', PAIRS, ids=osp.basename)
 def test_pair_differs_by_the_depth_branch_only(path):
     base_path = baseline_of(path)
     assert osp.isfile(base_path), f'no baseline beside {path}'
     ad, base = (apply_knobs(Config.fromfile(p)) for p in (path, base_path))
-    assert ad.model.type == 'AsyncDepthFCOSMono3D' and base.model.type == 'FCOSMono3D'
+    base_type, ad_type = DETECTORS[detector_of(path)]
+    assert ad.model.type == ad_type and base.model.type == base_type
     assert any(t['type'] == 'AsyncDepthRenderer' for t in ad.train_dataloader.dataset.pipeline)
     assert not any(t['type'] in ASYNCDEPTH_STEPS
                    for t in base.train_dataloader.dataset.pipeline)
