@@ -9,6 +9,11 @@
   same input, each variant in a fresh process.
 - ``pipeline``: samples/s of the SynthTown training pipelines (baseline; AsyncDepth with
   and without the decoded-frame cache) against one training step, on a prepared world.
+- ``bev_pool``: ``ops.bev_pool`` (pure torch ``index_add_``) against a per-point Python
+  loop (``ops.bev_pool_reference``, timed on a subset), in frustum points per second, at
+  the SynthTown and the paper sizes; the outputs are compared on the subset.
+- ``lss``: Lift-Splat forward latency and peak memory with and without the AsyncDepth
+  branch (six ring cameras), each variant in a fresh process.
 """
 import copy
 import multiprocessing
@@ -21,22 +26,31 @@ import torch
 from .ops import render_depth
 
 __all__ = ['lyft_sized_sample', 'ring_cameras', 'numpy_zbuffer', 'bench_render',
-           'bench_render_chunks', 'bench_featurizer', 'bench_pipeline']
+           'bench_render_chunks', 'bench_featurizer', 'bench_pipeline', 'bench_bev_pool',
+           'bench_lss']
 
 
-def ring_cameras(hw=(384, 800)):
-    """(6, 4, 4) float32 lidar2img of six ring cameras (Lyft-like: 0, +-55, +-110, 180
-    degrees of yaw, about 70 degrees of horizontal field of view) at the LiDAR origin."""
+def ring_camera_calibration(hw=(384, 800)):
+    """(cam2img, lidar2cam): two (6, 4, 4) float64 stacks of six ring cameras (Lyft-like:
+    0, +-55, +-110, 180 degrees of yaw, about 70 degrees of horizontal field of view) at
+    the LiDAR origin."""
     h, w = hw
     k = np.array([[0.72 * w, 0, w / 2, 0], [0, 0.72 * w, 0.55 * h, 0], [0, 0, 1, 0],
                   [0, 0, 0, 1.0]])
     axes = np.array([[0, -1, 0, 0], [0, 0, -1, 0], [1, 0, 0, 0], [0, 0, 0, 1.0]])
-    mats = []
+    l2c = []
     for yaw in np.deg2rad([0, -55, -110, 180, 110, 55]):
         c, s = np.cos(-yaw), np.sin(-yaw)
         rz = np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
-        mats.append(k @ axes @ rz)
-    return np.stack(mats).astype(np.float32)
+        l2c.append(axes @ rz)
+    return np.stack([k] * 6), np.stack(l2c)
+
+
+def ring_cameras(hw=(384, 800)):
+    """(6, 4, 4) float32 lidar2img of the six ring cameras of
+    :func:`ring_camera_calibration`."""
+    k, l2c = ring_camera_calibration(hw)
+    return (k @ l2c).astype(np.float32)
 
 
 def lyft_sized_sample(traversals=5, offsets=(-20.0, 0.0, 20.0), beams=64, columns=1100,
@@ -286,3 +300,97 @@ def bench_pipeline(config, data_root, num_samples=120, batch_size=4, threads=2, 
     out['step_ms'] = 1000 * _best_of(step, 3)[0]
     out.update(batch_size=batch_size, threads=threads)
     return out
+
+
+def bench_bev_pool(num_cams=6, num_bins=118, feat_hw=(48, 100), channels=80,
+                   grid_yx=(256, 256), repeats=3, threads=1, loop_points=20000, seed=0):
+    """Frustum points per second of ``ops.bev_pool`` and of the per-point loop reference.
+
+    Random features and cells for ``num_cams x num_bins x h x w`` points (one sample);
+    ``bev_pool`` pools them all, the loop a random subset of ``loop_points`` (it is
+    linear in the points), and both outputs are compared on that subset.
+
+    Returns:
+        dict: ``points``, ``bev_pool_ms``, ``bev_pool_mpts_s``, ``loop_points``,
+        ``loop_ms``, ``loop_mpts_s``, ``speedup``, ``identical`` (max abs difference on
+        the subset below 1e-4), ``threads`` and the sizes.
+    """
+    from .ops import bev_pool, bev_pool_reference
+    torch.set_num_threads(threads)
+    g = torch.Generator().manual_seed(seed)
+    m = num_cams * num_bins * feat_hw[0] * feat_hw[1]
+    feats = torch.randn(m, channels, generator=g)
+    iy = torch.randint(0, grid_yx[0], (m,), generator=g)
+    ix = torch.randint(0, grid_yx[1], (m,), generator=g)
+    b = torch.zeros(m, dtype=torch.long)
+    t, _ = _best_of(lambda: bev_pool(feats, b, ix, iy, 1, grid_yx), repeats)
+    sub = torch.randperm(m, generator=g)[:loop_points]
+    args = (feats[sub], b[sub], ix[sub], iy[sub], 1, grid_yx)
+    t_loop, ref = _best_of(lambda: bev_pool_reference(*args), 1)
+    fast = bev_pool(*args)
+    return dict(points=m, bev_pool_ms=1e3 * t, bev_pool_mpts_s=m / t / 1e6,
+                loop_points=len(sub), loop_ms=1e3 * t_loop,
+                loop_mpts_s=len(sub) / t_loop / 1e6,
+                speedup=(m / t) / (len(sub) / t_loop),
+                identical=bool((fast - ref).abs().max() < 1e-4), threads=threads,
+                num_cams=num_cams, num_bins=num_bins, feat_hw=tuple(feat_hw),
+                channels=channels, grid_yx=tuple(grid_yx))
+
+
+def bench_lss(config, img_hw=(96, 128), num_traversals=5, repeats=3, threads=1):
+    """Lift-Splat forward latency and peak memory with and without its AsyncDepth branch.
+
+    As :func:`bench_featurizer`: each variant in a fresh process, one eval-mode forward
+    (image features, view transform, BEV encoder, head; no box decoding) of one sample of
+    six ring cameras at ``img_hw``, best of ``repeats`` after a warm-up. The variant
+    without the branch is ``LSSDetector`` with the view transform's in_channels restored.
+
+    Returns:
+        dict: ``with`` / ``without`` (``ms``, ``model_mb``, ``peak_mb``), ``overhead_ms``,
+        ``overhead_pct`` and the sizes.
+    """
+    ctx = multiprocessing.get_context('spawn')
+    out = dict(img_hw=tuple(img_hw), num_traversals=num_traversals, threads=threads)
+    for variant in ('without', 'with'):
+        with ctx.Pool(1) as pool:
+            out[variant] = pool.apply(_lss_variant, (config, variant, tuple(img_hw),
+                                                     num_traversals, repeats, threads))
+    out['overhead_ms'] = out['with']['ms'] - out['without']['ms']
+    out['overhead_pct'] = 100 * (out['with']['ms'] / out['without']['ms'] - 1)
+    return out
+
+
+def _lss_variant(config, variant, img_hw, num_traversals, repeats, threads):
+    """One variant of :func:`bench_lss`, in its own process."""
+    import warnings
+    warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
+    from mmdet3d.registry import MODELS
+    from mmdet3d.structures import Det3DDataSample
+    from mmdet3d.utils import register_all_modules
+    from mmengine.config import Config
+
+    import asyncdepth_plugin  # noqa: F401
+    from asyncdepth_plugin.apis import apply_knobs
+
+    register_all_modules(init_default_scope=True)
+    torch.set_num_threads(threads)
+    mcfg = copy.deepcopy(apply_knobs(Config.fromfile(config)).model)
+    if variant == 'without':
+        mcfg.type = 'LSSDetector'
+        mcfg.pop('depth_featurizer')
+        mcfg.pop('fusion')
+    model = MODELS.build(mcfg).eval()
+    model_mb = _resident_mb()
+    h, w = img_hw
+    k, l2c = ring_camera_calibration(img_hw)
+    sample = Det3DDataSample(metainfo=dict(cam2img=list(k), lidar2cam=list(l2c)))
+    gen = torch.Generator().manual_seed(0)
+    inputs = dict(imgs=torch.rand(1, 6, 3, h, w, generator=gen) * 255)
+    if variant == 'with':
+        inputs.update(past_depth=torch.rand(1, 6, num_traversals, h, w, generator=gen) * 40,
+                      past_mask=torch.ones(1, num_traversals, dtype=torch.bool))
+    with torch.no_grad():
+        model._forward(inputs, [sample])                       # warm-up
+        t, _ = _best_of(lambda: model._forward(inputs, [sample]), repeats)
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return dict(ms=1e3 * t, model_mb=model_mb, peak_mb=peak_mb)

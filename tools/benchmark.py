@@ -1,6 +1,6 @@
 """Print the project's benchmarks (ratios against references measured in the same run).
 
-    python tools/benchmark.py [--repeats 5] [--only render|featurizer|pipeline]
+    python tools/benchmark.py [--repeats 5] [--only render|featurizer|pipeline|bev_pool|lss]
         [--paper-hw 384 800] [--paper-repeats 2] [--data-root DATA]
 
 Figures are for one CPU thread; docs/benchmarks.md records a run. The pipeline benchmark
@@ -14,7 +14,9 @@ import warnings
 warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
 
 from asyncdepth_plugin.benchmarks import (  # noqa: E402
+    bench_bev_pool,
     bench_featurizer,
+    bench_lss,
     bench_pipeline,
     bench_render,
     bench_render_chunks,
@@ -25,6 +27,37 @@ SYNTHTOWN = osp.join(CONFIGS,
                      'fcos3d-asyncdepth_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py')
 PAPER = osp.join(CONFIGS,
                  'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb2-20e_lyft-resplit-mono3d.py')
+LSS_SYNTHTOWN = osp.join(CONFIGS, 'lss-asyncdepth_r18-scratch_second_centerhead_1xb2-3000it_'
+                         'synthtown-lyft.py')
+LSS_PAPER = osp.join(CONFIGS, 'lss-asyncdepth_swin-t_second_centerhead_4xb2-20e_lyft-resplit.py')
+
+
+def print_bev_pool(repeats):
+    sizes = (('SynthTown CPU config (6 cameras, 59 bins, 12 x 16 features, 32 channels, '
+              '128 x 128 BEV)', dict(num_bins=59, feat_hw=(12, 16), channels=32,
+                                     grid_yx=(128, 128))),
+             ('paper size (6 cameras, 118 bins, 48 x 100 features, 80 channels, 256 x 256 '
+              'BEV)', dict()))
+    for name, kw in sizes:
+        r = bench_bev_pool(repeats=repeats, **kw)
+        print(f"bev_pool, {name}: {r['points'] / 1e6:.2f} M frustum points, "
+              f"{r['threads']} thread")
+        print(f"  ops.bev_pool (index_add_) {r['bev_pool_ms']:8.1f} ms = "
+              f"{r['bev_pool_mpts_s']:7.2f} M points/s; loop reference on "
+              f"{r['loop_points']} points {r['loop_ms']:8.1f} ms = {r['loop_mpts_s']:.4f} M "
+              f"points/s; {r['speedup']:.0f}x; same sums: {r['identical']}")
+
+
+def print_lss(name, config, hw, repeats):
+    f = bench_lss(config, img_hw=hw, repeats=repeats)
+    print(f"Lift-Splat forward, {name}, six cameras {hw[0]}x{hw[1]}, "
+          f"{f['num_traversals']} traversals, {f['threads']} thread, best of {repeats}, each "
+          f"variant in its own process:")
+    for v in ('without', 'with'):
+        print(f"  {v + ' AsyncDepth:':20s} {f[v]['ms']:9.1f} ms; resident after build "
+              f"{f[v]['model_mb']:7.0f} MB, peak {f[v]['peak_mb']:7.0f} MB")
+    print(f"  overhead {f['overhead_ms']:.1f} ms ({f['overhead_pct']:+.0f} %); peak memory "
+          f"{f['with']['peak_mb'] - f['without']['peak_mb']:+.0f} MB")
 
 
 def print_render(repeats):
@@ -79,7 +112,8 @@ def print_pipeline(data_root, num_samples):
 if __name__ == '__main__':
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--repeats', type=int, default=5)
-    parser.add_argument('--only', choices=('render', 'featurizer', 'pipeline'))
+    parser.add_argument('--only', choices=('render', 'featurizer', 'pipeline', 'bev_pool',
+                                           'lss'))
     parser.add_argument('--data-root', help='prepared SynthTown world (pipeline benchmark)')
     parser.add_argument('--samples', type=int, default=120, help='pipeline benchmark')
     parser.add_argument('--paper-hw', type=int, nargs=2, default=(384, 800),
@@ -98,5 +132,11 @@ if __name__ == '__main__':
                              'one half-width R18 + FPN)', SYNTHTOWN, hw, a.repeats, 'compact')
         print_featurizer('paper-sized config (R101-caffe-DCN image backbone, R18 + FPN '
                          'depth branch)', PAPER, tuple(a.paper_hw), a.paper_repeats)
+    if a.only in (None, 'bev_pool'):
+        print_bev_pool(a.repeats)
+    if a.only in (None, 'lss'):
+        print_lss('SynthTown CPU config (R18, 59 bins)', LSS_SYNTHTOWN, (96, 128), a.repeats)
+        print_lss('paper-sized config (Swin-T, 118 bins)', LSS_PAPER, tuple(a.paper_hw),
+                  a.paper_repeats)
     if a.only in (None, 'pipeline') and a.data_root:
         print_pipeline(a.data_root, a.samples)
