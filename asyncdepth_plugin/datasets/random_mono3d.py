@@ -20,7 +20,7 @@ from mmdet3d.registry import DATASETS
 from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes
 from mmengine.dataset import BaseDataset
 
-from ..structures import image_extent, project_to_image
+from ..structures import camera_boxes_to_lidar, image_extent, project_to_image
 from ..utils import dump_atomic
 
 __all__ = ['RandomMono3DDataset']
@@ -91,8 +91,7 @@ class RandomMono3DDataset(BaseDataset):
         for idx in range(self.num_samples):
             info = self.get_data_info(idx)
             boxes = info['gt_bboxes_3d']
-            lidar = boxes.convert_to(Box3DMode.LIDAR, correct_yaw=True,
-                                     rt_mat=torch.tensor(cam2lidar, dtype=torch.float32))
+            lidar = camera_boxes_to_lidar(boxes, cam2lidar)
             instances = [dict(bbox_3d=b[:7].tolist(), bbox_label_3d=int(lab), num_lidar_pts=1)
                          for b, lab in zip(lidar.tensor.numpy(), info['gt_labels_3d'])]
             data_list.append(dict(

@@ -9,11 +9,12 @@ same boxes.
 
 Shapes: N_i boxes of camera i, M merged boxes, C classes.
 """
-import numpy as np
 import torch
 from mmdet3d.models.layers import box3d_multiclass_nms
-from mmdet3d.structures import Box3DMode, LiDARInstance3DBoxes, xywhr2xyxyr
+from mmdet3d.structures import LiDARInstance3DBoxes, xywhr2xyxyr
 from mmengine.config import ConfigDict
+
+from ..structures import camera_boxes_to_lidar
 
 __all__ = ['camera_boxes_to_ego', 'merge_camera_predictions']
 
@@ -30,12 +31,7 @@ def camera_boxes_to_ego(boxes_cam, cam2ego):
         LiDARInstance3DBoxes: N boxes ``[x, y, z, l, w, h, yaw]`` in the ego frame, bottom
         centre (7 dims; extra dims such as velocity are dropped).
     """
-    rt = torch.as_tensor(np.asarray(cam2ego), dtype=boxes_cam.tensor.dtype,
-                         device=boxes_cam.tensor.device)
-    seven = boxes_cam.__class__(boxes_cam.tensor[:, :7], box_dim=7)
-    # correct_yaw: without it mmdet3d ignores the rotation of rt_mat for the yaw
-    # (yaw = -ry - pi/2 holds only for the default camera-to-LiDAR axes).
-    return seven.convert_to(Box3DMode.LIDAR, rt_mat=rt, correct_yaw=True)
+    return camera_boxes_to_lidar(boxes_cam, cam2ego)
 
 
 def merge_camera_predictions(per_camera, num_classes, nms_thr=0.05, score_thr=0.01,

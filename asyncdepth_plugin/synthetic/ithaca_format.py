@@ -13,6 +13,7 @@ import datetime
 
 import numpy as np
 
+from ..structures import box_to_annotation
 from .tables_common import (
     calibration_rows,
     chain,
@@ -87,8 +88,7 @@ def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
         for b in fr.boxes:
             ann_tok = tok('ann', trav.index, fr.k, b['uid'])
             inst_tok = tok('instance', trav.index, fr.k, b['uid'])
-            centre = b['bottom'] + np.array([0.0, 0.0, b['size'][2] / 2])
-            l, w, h = (float(v) for v in b['size'])
+            centre, size_wlh = box_to_annotation(b['bottom'], b['size'])
             attr = ITHACA_ATTRIBUTES.get(b['attribute'], '')
             if b['cls'] == 'bicycle':
                 attr = 'cycle.with_rider'
@@ -96,7 +96,7 @@ def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
                 token=ann_tok, sample_token=lidar_sd, instance_token=inst_tok,
                 attribute_tokens=tok('attribute', attr) if attr else '',
                 visibility_token=visibility_of(b['num_pts']),
-                translation=[float(v) for v in centre], size=[w, l, h],
+                translation=centre, size=size_wlh,
                 rotation=yaw_quat_wxyz(b['yaw']), num_lidar_pts=int(b['num_pts']),
                 num_radar_pts=0, prev='', next=''))
             rows['instance'].append(dict(

@@ -7,8 +7,7 @@ global-frame box centres, size (w, l, h) and rotation (w, x, y, z).
 """
 import os.path as osp
 
-import numpy as np
-
+from ..structures import box_to_annotation
 from .tables_common import (
     calibration_rows,
     chain,
@@ -65,13 +64,12 @@ def lyft_scene_rows(world, trav, frames, write_file):
                               'jpeg', write_file, rows['ego_pose'], per_sensor)
         for b in fr.boxes:
             ann_tok = tok('ann', trav.index, fr.k, b['uid'])
-            centre = b['bottom'] + np.array([0.0, 0.0, b['size'][2] / 2])
-            l, w, h = (float(v) for v in b['size'])
+            centre, size_wlh = box_to_annotation(b['bottom'], b['size'])
             ann = dict(token=ann_tok, sample_token=sample_tok,
                        instance_token=tok('instance', trav.index, b['uid']),
                        attribute_tokens=[tok('attribute', b['attribute'])] if b['attribute']
                        else [], visibility_token=visibility_of(b['num_pts']),
-                       translation=[float(v) for v in centre], size=[w, l, h],
+                       translation=centre, size=size_wlh,
                        rotation=yaw_quat_wxyz(b['yaw']),
                        num_lidar_pts=-1,   # as the real Lyft tables: unknown
                        num_radar_pts=0, category_name=b['cls'])

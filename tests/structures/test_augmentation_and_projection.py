@@ -129,3 +129,23 @@ def test_multi_view_renderer_refuses_cam2img_edited_in_place():
                    img_shape=(48, 64), sample_idx=7)
     with pytest.raises(ValueError, match='RandomImageAug3D instead \\(sample 7\\)'):
         TRANSFORMS.build(dict(type='AsyncDepthRenderer'))(results)
+
+
+def test_box_conventions_round_trip():
+    from asyncdepth_plugin.structures import (annotation_to_box, box_to_annotation,
+                                              camera_boxes_to_lidar, lidar_boxes_to_camera)
+    box = annotation_to_box([10.0, -2.0, 1.0], [2.0, 4.5, 1.6], 0.4)   # size (w, l, h)
+    np.testing.assert_allclose(box, [10.0, -2.0, 0.2, 4.5, 2.0, 1.6, 0.4])  # bottom, (l, w, h)
+    centre, size = box_to_annotation(box[:3], box[3:6])
+    np.testing.assert_allclose(centre, [10.0, -2.0, 1.0])
+    assert size == [2.0, 4.5, 1.6]
+    # a camera yawed 30 degrees: camera boxes and back keep centre, size and heading
+    yaw = np.deg2rad(30)
+    rz = np.array([[np.cos(yaw), -np.sin(yaw), 0, 0], [np.sin(yaw), np.cos(yaw), 0, 0],
+                   [0, 0, 1, 0], [0, 0, 0, 1]])
+    lidar2cam = LIDAR2CAM_FRONT @ rz.T
+    cam = lidar_boxes_to_camera(np.array([box]), lidar2cam)
+    assert cam.tensor.shape == (1, 7)
+    np.testing.assert_allclose(cam.tensor[0, 3:6].numpy(), [4.5, 1.6, 2.0], rtol=1e-6)
+    back = camera_boxes_to_lidar(cam, np.linalg.inv(lidar2cam))
+    np.testing.assert_allclose(back.tensor[0].numpy(), box, atol=1e-5)

@@ -13,11 +13,16 @@ import os.path as osp
 
 import numpy as np
 import torch
-from mmdet3d.structures import Box3DMode, LiDARInstance3DBoxes
 from nuscenes.utils.geometry_utils import transform_matrix
 from pyquaternion import Quaternion
 
-from ...structures import image_extent, project_to_image, transform_lidar_boxes
+from ...structures import (
+    annotation_to_box,
+    image_extent,
+    lidar_boxes_to_camera,
+    project_to_image,
+    transform_lidar_boxes,
+)
 from ..lidar_io import load_lidar_bin
 
 __all__ = ['sensor_poses', 'frame_info', 'global_boxes_of', 'count_lidar_points']
@@ -56,10 +61,8 @@ def global_boxes_of(db, sample):
     boxes, names, npts, toks = [], [], [], []
     for tok in sample['anns']:
         a = db.get('sample_annotation', tok)
-        w, l, h = a['size']
         yaw = Quaternion(a['rotation']).yaw_pitch_roll[0]
-        x, y, z = a['translation']
-        boxes.append([x, y, z - h / 2, l, w, h, yaw])
+        boxes.append(annotation_to_box(a['translation'], a['size'], yaw))
         names.append(a['category_name'])
         npts.append(int(a.get('num_lidar_pts', -1)))             # -1: unknown
         toks.append(tok)
@@ -70,8 +73,7 @@ def _cam_instances(boxes_lidar, labels, lidar2cam, cam2img, hw):
     """Per-camera annotations for monocular detectors (boxes in the camera frame)."""
     if len(boxes_lidar) == 0:
         return []
-    cam = LiDARInstance3DBoxes(torch.tensor(boxes_lidar, dtype=torch.float32)).convert_to(
-        Box3DMode.CAM, rt_mat=torch.tensor(lidar2cam, dtype=torch.float32), correct_yaw=True)
+    cam = lidar_boxes_to_camera(boxes_lidar, lidar2cam)
     corners = cam.corners.numpy()                               # (N, 8, 3)
     centres = cam.gravity_center.numpy()
     h, w = hw
