@@ -1,7 +1,7 @@
 """The SynthTown study, from nothing to docs-ready tables (resumable at any stage).
 
     python tools/study.py --preset demo --format lyft --seed 0 --out DIR
-        [--detectors fcos3d] [--iters N] [--variants down-avg sync-depth ...]
+        [--detectors fcos3d lss] [--iters N] [--variants down-avg sync-depth ...]
         [--train-seed S] [--figures 3] [--eval-frame-stride K] [--no-ablation]
         [--cfg-options KNOB=VALUE ...]
 

@@ -41,10 +41,14 @@ _REPO_CONFIGS = osp.join(osp.dirname(osp.dirname(osp.dirname(osp.abspath(__file_
 _FCOS_CPU = 'fcos3d_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-{fmt}-mono3d.py'
 
 # detector -> (baseline config, AsyncDepth config), relative to configs/, per format
+_LSS_CPU = 'lss_r18-scratch_second_centerhead_1xb2-3000it_synthtown-{fmt}.py'
 DETECTOR_CONFIGS = {
     'fcos3d': ('fcos3d/' + _FCOS_CPU,
                'asyncdepth/' + _FCOS_CPU.replace('fcos3d_', 'fcos3d-asyncdepth_')),
+    'lss': ('lss/' + _LSS_CPU, 'asyncdepth/' + _LSS_CPU.replace('lss_', 'lss-asyncdepth_')),
 }
+# detectors whose samples the Figure 1 / S1 pictures can draw (monocular samples)
+FIGURE_DETECTORS = ('fcos3d', )
 
 # train-time variants of the AsyncDepth run: name -> knob overrides (Table V and beyond)
 TRAIN_VARIANTS = {
@@ -168,7 +172,8 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
         options: Knobs / overrides merged into every run's config (as ``--cfg-options``),
             e.g. ``dict(classes=['car', 'pedestrian'])``; AsyncDepth knobs act on the
             AsyncDepth runs only.
-        figures: Number of test samples drawn as Figure 1 / S1 (0: none).
+        figures: Number of test samples drawn as Figure 1 / S1 (0: none; monocular
+            detectors only, ``FIGURE_DETECTORS``).
         workers: Worker processes of the world generation.
         progress: Progress bars.
 
@@ -229,7 +234,7 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                 cfg_options=dict(options, data_root=paths['data'] + '/'), cells=ablation_cells,
                 max_samples=max_eval_samples, frame_stride=eval_frame_stride,
                 progress=progress)
-        if figures:
+        if figures and det in FIGURE_DETECTORS:
             figure_files += study_figures(
                 base_cfg=cfgs[det], ad_cfg=cfgs[f'{det}-asyncdepth'],
                 base_ckpt=ckpts[det], ad_ckpt=ckpts[f'{det}-asyncdepth'],

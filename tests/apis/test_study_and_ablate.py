@@ -101,3 +101,15 @@ def test_study_end_to_end_and_resumes(tmp_path, monkeypatch):
     assert sorted(os.listdir(figs)) == ['sample00003_fig1_depth.png',
                                         'sample00003_figS1_detections.png']
     assert 'written' in proc.stdout
+
+
+def test_study_runs_the_lift_splat_pair(tmp_path):
+    res = study.run_study(str(tmp_path / 'study'), preset='tiny', fmt='lyft', seed=0,
+                          detectors=['lss'], iters=2, max_eval_samples=2,
+                          ablation_cells=CELLS[:1], figures=1, workers=1, progress=False)
+    rows = res['rows']['lss']
+    assert [r['labels'] for r in rows] == [['lss'], ['lss-asyncdepth']]
+    assert all(0.0 <= r['DS'] <= 1.0 for r in rows)
+    assert osp.isfile(osp.join(str(tmp_path), 'study', 'train', 'lss-asyncdepth', 'iter_2.pth'))
+    assert 'lss-asyncdepth' in open(res['results']).read()
+    assert res['figures'] == []                # the pictures draw monocular samples only
