@@ -11,10 +11,14 @@ import asyncdepth_plugin  # noqa: F401
 from asyncdepth_plugin.datasets.transforms.image_aug import sample_image_aug
 from asyncdepth_plugin.ops import render_depth
 from asyncdepth_plugin.structures import (
+    annotation_to_box,
     as_matrix4,
+    box_to_annotation,
+    camera_boxes_to_lidar,
     compose_lidar2img,
     image_extent,
     lidar_aug_matrix,
+    lidar_boxes_to_camera,
     project_to_image,
     projective_pixel_map,
 )
@@ -132,8 +136,6 @@ def test_multi_view_renderer_refuses_cam2img_edited_in_place():
 
 
 def test_box_conventions_round_trip():
-    from asyncdepth_plugin.structures import (annotation_to_box, box_to_annotation,
-                                              camera_boxes_to_lidar, lidar_boxes_to_camera)
     box = annotation_to_box([10.0, -2.0, 1.0], [2.0, 4.5, 1.6], 0.4)   # size (w, l, h)
     np.testing.assert_allclose(box, [10.0, -2.0, 0.2, 4.5, 2.0, 1.6, 0.4])  # bottom, (l, w, h)
     centre, size = box_to_annotation(box[:3], box[3:6])
