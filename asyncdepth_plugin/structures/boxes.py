@@ -33,13 +33,15 @@ def annotation_to_box(translation: Sequence[float], size_wlh: Sequence[float],
     return [x, y, z - h / 2, l, w, h, float(yaw)]
 
 
-def box_to_annotation(bottom: Sequence[float],
-                      size_lwh: Sequence[float]) -> Tuple[list, list]:
-    """The inverse of :func:`annotation_to_box` for the centre and size: (centre,
-    (w, l, h)) of a box given by its bottom centre and (l, w, h)."""
+def box_to_annotation(bottom: Sequence[float], size_lwh: Sequence[float],
+                      rotation=None) -> Tuple[list, list]:
+    """(centre, (w, l, h)) of a box given by its bottom centre and (l, w, h): the centre is
+    h/2 above the bottom along the box's own up axis (``rotation[:, 2]``; the frame's z
+    when no (3, 3) ``rotation`` is given), so a tilted box keeps its true centre."""
     l, w, h = (float(v) for v in size_lwh)
-    x, y, z = (float(v) for v in bottom)
-    return [x, y, z + h / 2], [w, l, h]
+    up = np.array([0.0, 0.0, 1.0]) if rotation is None else np.asarray(rotation)[:, 2]
+    centre = np.asarray(bottom, dtype=np.float64) + up * (h / 2)
+    return [float(v) for v in centre], [w, l, h]
 
 
 def lidar_boxes_to_camera(boxes, lidar2cam) -> CameraInstance3DBoxes:
@@ -63,7 +65,7 @@ def camera_boxes_to_lidar(boxes_cam: CameraInstance3DBoxes, cam2lidar) -> LiDARI
     return seven.convert_to(Box3DMode.LIDAR, rt_mat=rt, correct_yaw=True)
 
 
-def transform_lidar_boxes(boxes, src2dst):
+def transform_lidar_boxes(boxes, src2dst, length_axes=None):
     """Express boxes given in frame ``src`` in frame ``dst``.
 
     The gravity centre (the annotated centre: the bottom centre + h/2 along src's z) is
@@ -77,6 +79,9 @@ def transform_lidar_boxes(boxes, src2dst):
     Args:
         boxes (np.ndarray): (N, D) boxes in ``src``, D >= 7.
         src2dst (np.ndarray): (4, 4) transform ``p_dst = src2dst @ p_src``.
+        length_axes (np.ndarray, optional): (N, 3) the boxes' length axes in ``src``
+            (a tilted box's ``R[:, 0]``); default the horizontal ``(cos yaw, sin yaw,
+            0)``. The returned yaw is the heading of the transformed axis.
 
     Returns:
         np.ndarray: (N, D) boxes in ``dst`` (a new array; the input is not modified).
@@ -92,7 +97,11 @@ def transform_lidar_boxes(boxes, src2dst):
     centre[:, 2] += boxes[:, 5] / 2
     out[:, :3] = centre @ rt[:3, :3].T + rt[:3, 3]
     out[:, 2] -= boxes[:, 5] / 2
-    heading = np.stack([np.cos(boxes[:, 6]), np.sin(boxes[:, 6]), np.zeros(len(boxes))], 1)
+    if length_axes is None:
+        heading = np.stack([np.cos(boxes[:, 6]), np.sin(boxes[:, 6]), np.zeros(len(boxes))],
+                           1)
+    else:
+        heading = np.asarray(length_axes, dtype=np.float64).reshape(len(boxes), 3)
     heading = heading @ rt[:3, :3].T
     out[:, 6] = np.arctan2(heading[:, 1], heading[:, 0])
     return out

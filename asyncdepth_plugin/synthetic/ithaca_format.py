@@ -18,9 +18,9 @@ from .tables_common import (
     calibration_rows,
     chain,
     make_token,
+    quat_wxyz,
     sensor_rows,
     visibility_of,
-    yaw_quat_wxyz,
 )
 
 __all__ = ['ITHACA_VERSION', 'ithaca_scene_rows', 'ithaca_global_tables', 'ITHACA_CLASSES']
@@ -88,7 +88,7 @@ def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
         for b in fr.boxes:
             ann_tok = tok('ann', trav.index, fr.k, b['uid'])
             inst_tok = tok('instance', trav.index, fr.k, b['uid'])
-            centre, size_wlh = box_to_annotation(b['bottom'], b['size'])
+            centre, size_wlh = box_to_annotation(b['bottom'], b['size'], b['rotation'])
             attr = ITHACA_ATTRIBUTES.get(b['attribute'], '')
             if b['cls'] == 'bicycle':
                 attr = 'cycle.with_rider'
@@ -97,7 +97,7 @@ def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
                 attribute_tokens=tok('attribute', attr) if attr else '',
                 visibility_token=visibility_of(b['num_pts']),
                 translation=centre, size=size_wlh,
-                rotation=yaw_quat_wxyz(b['yaw']), num_lidar_pts=int(b['num_pts']),
+                rotation=quat_wxyz(b['rotation']), num_lidar_pts=int(b['num_pts']),
                 num_radar_pts=0, prev='', next=''))
             rows['instance'].append(dict(
                 token=inst_tok, category_token=tok('category', ITHACA_CLASSES[b['cls']]),

@@ -12,9 +12,9 @@ from .tables_common import (
     calibration_rows,
     chain,
     make_token,
+    quat_wxyz,
     sensor_rows,
     visibility_of,
-    yaw_quat_wxyz,
 )
 
 __all__ = ['LYFT_VERSION', 'lyft_scene_rows', 'lyft_global_tables', 'LYFT_CATEGORIES']
@@ -64,13 +64,13 @@ def lyft_scene_rows(world, trav, frames, write_file):
                               'jpeg', write_file, rows['ego_pose'], per_sensor)
         for b in fr.boxes:
             ann_tok = tok('ann', trav.index, fr.k, b['uid'])
-            centre, size_wlh = box_to_annotation(b['bottom'], b['size'])
+            centre, size_wlh = box_to_annotation(b['bottom'], b['size'], b['rotation'])
             ann = dict(token=ann_tok, sample_token=sample_tok,
                        instance_token=tok('instance', trav.index, b['uid']),
                        attribute_tokens=[tok('attribute', b['attribute'])] if b['attribute']
                        else [], visibility_token=visibility_of(b['num_pts']),
                        translation=centre, size=size_wlh,
-                       rotation=yaw_quat_wxyz(b['yaw']),
+                       rotation=quat_wxyz(b['rotation']),
                        num_lidar_pts=-1,   # as the real Lyft tables: unknown
                        num_radar_pts=0, category_name=b['cls'])
             tracks.setdefault(b['uid'], []).append(ann)

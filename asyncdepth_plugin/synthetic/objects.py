@@ -14,7 +14,7 @@ import numpy as np
 from .terrain import KERB_HEIGHT, ROAD_HALF_WIDTH, SIDEWALK_OUTER
 
 __all__ = ['SizePrior', 'SIZE_PRIORS', 'Agent', 'place_static', 'place_traffic',
-           'agent_pose', 'agent_boxes']
+           'agent_pose', 'agent_boxes', 'rotation_zyx', 'TILTED_CLASSES']
 
 # material reflectivity for the LiDAR intensity
 REFLECT = dict(grass=0.25, road=0.12, marking=0.8, sidewalk=0.3, building=0.35, wall=0.4,
@@ -64,13 +64,40 @@ class Agent:
     parts: list = field(default_factory=list)
 
 
+def rotation_zyx(yaw, pitch=0.0, roll=0.0):
+    """(3, 3) ``Rz(yaw) @ Ry(pitch) @ Rx(roll)``: heading, then pitch (positive: nose
+    down), then roll (positive: left side up). Its footprint heading
+    ``atan2(R[1, 0], R[0, 0])`` is ``yaw``."""
+    cy, sy, cp, sp, cr, sr = (np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch),
+                              np.cos(roll), np.sin(roll))
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    return rz @ ry @ rx
+
+
+# classes that rest on the road surface and tilt with it (pedestrians stand upright)
+TILTED_CLASSES = ('car', 'truck', 'bus', 'bicycle')
+
+
 def agent_pose(agent, route, t):
-    """Bottom centre (3,) and yaw of ``agent`` at time ``t`` on ``route``."""
+    """Bottom centre (3,), heading and rotation (3, 3) of ``agent`` at time ``t``.
+
+    Vehicles and bicycles lie on the road surface: pitched by its grade along their
+    heading and rolled by its crossfall (as the ego), so their annotated boxes are tilted
+    as real ones are; pedestrians stand upright (rotation about z only).
+    """
     s = agent.s0 + agent.direction * agent.speed * t
     x, y, z, h = route.point(s, agent.lateral)
     base = z + (KERB_HEIGHT if abs(agent.lateral) > ROAD_HALF_WIDTH else 0.0)
-    yaw = float(h) + (0.0 if agent.direction > 0 else np.pi)
-    return np.array([float(x), float(y), float(base)]), yaw
+    forward = agent.direction > 0
+    yaw = float(h) + (0.0 if forward else np.pi)
+    pitch = roll = 0.0
+    if agent.cls in TILTED_CLASSES:
+        sign = 1.0 if forward else -1.0          # the grade and crossfall along its axes
+        pitch = -np.arctan(sign * float(route.grade(s)))
+        roll = np.arctan(sign * float(route.crossfall))
+    return np.array([float(x), float(y), float(base)]), yaw, rotation_zyx(yaw, pitch, roll)
 
 
 def _vehicle_parts(size, color):
@@ -97,13 +124,13 @@ def _parts_for(cls, size, color):
 
 
 def agent_boxes(agent, route, t):
-    """Boxes of ``agent`` at time t: list of (centre (3,), size (3,), yaw, colour, material)."""
-    base, yaw = agent_pose(agent, route, t)
-    c, s = np.cos(yaw), np.sin(yaw)
+    """Boxes of ``agent`` at time t: list of (centre (3,), size (3,), rotation (3, 3),
+    colour, material)."""
+    base, _, rot = agent_pose(agent, route, t)
     out = []
     for off, size, color, mat in agent.parts:
-        centre = base + np.array([c * off[0] - s * off[1], s * off[0] + c * off[1], off[2]])
-        out.append((centre, np.asarray(size, dtype=np.float64), yaw, np.asarray(color), mat))
+        centre = base + rot @ np.asarray(off, dtype=np.float64)
+        out.append((centre, np.asarray(size, dtype=np.float64), rot, np.asarray(color), mat))
     return out
 
 

@@ -24,8 +24,7 @@ def _box_corners(b):
     x = np.array([1, 1, -1, -1, 1, 1, -1, -1]) * l / 2
     y = np.array([1, -1, -1, 1, 1, -1, -1, 1]) * w / 2
     z = np.array([0, 0, 0, 0, 1, 1, 1, 1]) * h
-    c, s = np.cos(b['yaw']), np.sin(b['yaw'])
-    return np.stack([c * x - s * y, s * x + c * y, z], 1) + b['bottom']
+    return np.stack([x, y, z], 1) @ np.asarray(b['rotation']).T + b['bottom']
 
 
 def _save(fig, path):

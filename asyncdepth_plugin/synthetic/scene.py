@@ -41,9 +41,13 @@ class MeshBuilder:
         self.reflect.append(np.full(len(faces), reflect, dtype=np.float32))
         self.obj.append(np.full(len(faces), obj, dtype=np.int64))
 
-    def add_box(self, centre, size, yaw, color, reflect, obj=-1):
-        c, s = np.cos(yaw), np.sin(yaw)
-        rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    def add_box(self, centre, size, rotation, color, reflect, obj=-1):
+        """A box at ``centre`` (its middle) of ``size``; ``rotation`` a yaw (rad) or a
+        (3, 3) rotation."""
+        rot = np.asarray(rotation, dtype=np.float64)
+        if rot.ndim == 0:
+            c, s = np.cos(rot), np.sin(rot)
+            rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
         self.add((_CUBE_V * size) @ rot.T + centre, _CUBE_F, color, reflect, obj)
 
     def build(self):

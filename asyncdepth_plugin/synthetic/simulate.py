@@ -23,7 +23,9 @@ class FrameData:
         points (np.ndarray): (P, C) float32 LiDAR points, LiDAR frame.
         images (dict[str, np.ndarray]): camera name -> (H, W, 3) uint8 RGB.
         boxes (list[dict]): annotated objects: ``uid``, ``cls``, ``attribute``,
-            ``bottom`` (3,), ``size`` (l, w, h), ``yaw``, ``num_pts``, ``static``.
+            ``bottom`` (3,), ``size`` (l, w, h), ``yaw`` (footprint heading),
+            ``rotation`` (3, 3; vehicles and bicycles tilt with the road), ``num_pts``,
+            ``static``.
     """
     k: int
     t: float
@@ -36,17 +38,16 @@ class FrameData:
 def count_points_in_boxes(points_global, boxes):
     """(N,) number of points inside each box; points (P, 3) and boxes in one frame.
 
-    A point is inside when, in the box frame (origin at the bottom centre, x along the
-    length), |x| < l/2, |y| < w/2 and 0 <= z <= h (mmdet3d's ``points_in_boxes`` rule).
+    A point is inside when, in the box frame (origin at the bottom centre, axes those of
+    its ``rotation``, x along the length), |x| < l/2, |y| < w/2 and 0 <= z <= h (mmdet3d's
+    ``points_in_boxes`` rule, in the box's own, possibly tilted, frame).
     """
     counts = []
     for b in boxes:
-        c, s = np.cos(b['yaw']), np.sin(b['yaw'])
-        d = points_global - b['bottom']
-        lx = c * d[:, 0] + s * d[:, 1]
-        ly = -s * d[:, 0] + c * d[:, 1]
+        local = (points_global - b['bottom']) @ np.asarray(b['rotation'])   # R^T d
         l, w, h = b['size']
-        inside = (np.abs(lx) < l / 2) & (np.abs(ly) < w / 2) & (np.abs(d[:, 2] - h / 2) <= h / 2)
+        inside = ((np.abs(local[:, 0]) < l / 2) & (np.abs(local[:, 1]) < w / 2)
+                  & (np.abs(local[:, 2] - h / 2) <= h / 2))
         counts.append(int(inside.sum()))
     return counts
 
@@ -66,12 +67,12 @@ def simulate_frame(world, trav, k, t, s, with_images=True):
                                                 trav.light, rng)
     pts_global = points[:, :3].astype(np.float64) @ lidar2global[:3, :3].T + lidar2global[:3, 3]
     boxes = []
-    for agent, base, yaw in world.agents_at(trav, t):
+    for agent, base, yaw, rot in world.agents_at(trav, t):
         if np.hypot(*(base[:2] - e2g[:2, 3])) > world.preset.annotation_range:
             continue
         boxes.append(dict(uid=agent.uid, cls=agent.cls, attribute=agent.attribute,
                           bottom=base, size=np.asarray(agent.size, dtype=np.float64),
-                          yaw=float(yaw), static=agent.static))
+                          yaw=float(yaw), rotation=rot, static=agent.static))
     for b, n in zip(boxes, count_points_in_boxes(pts_global, boxes)):
         b['num_pts'] = n
     return FrameData(k=k, t=float(t), ego2global=e2g, points=points, images=images,

@@ -6,7 +6,7 @@ import numpy as np
 from PIL import Image
 from pyquaternion import Quaternion
 
-__all__ = ['make_token', 'quat_wxyz', 'yaw_quat_wxyz', 'encode_jpeg', 'chain', 'visibility_of',
+__all__ = ['make_token', 'quat_wxyz', 'encode_jpeg', 'chain', 'visibility_of',
            'calibration_rows', 'sensor_rows']
 
 
@@ -19,10 +19,6 @@ def quat_wxyz(rot):
     """(w, x, y, z) list of a 3x3 rotation."""
     q = Quaternion(matrix=np.asarray(rot, dtype=np.float64), atol=1e-6)
     return [float(v) for v in q.elements]
-
-
-def yaw_quat_wxyz(yaw):
-    return [float(v) for v in Quaternion(axis=[0.0, 0.0, 1.0], angle=float(yaw)).elements]
 
 
 def encode_jpeg(img, quality=90):

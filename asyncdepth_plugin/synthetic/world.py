@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .objects import REFLECT, agent_boxes, agent_pose, place_static, place_traffic
+from .objects import REFLECT, agent_boxes, agent_pose, place_static, place_traffic, rotation_zyx
 from .scene import EmbreeMesh, MeshBuilder, RayScene, build_static_mesh
 from .sensors import Lighting, ithaca_rig, lyft_rig
 from .terrain import RoadNetwork, Terrain, make_route
@@ -23,15 +23,6 @@ from .terrain import RoadNetwork, Terrain, make_route
 __all__ = ['SynthTown', 'Traversal', 'EGO_LANE']
 
 EGO_LANE = -1.75  # right-hand traffic: the ego drives 1.75 m right of the centreline
-
-
-def _rot(yaw, pitch, roll):
-    cy, sy, cp, sp, cr, sr = (np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch),
-                              np.cos(roll), np.sin(roll))
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    return rz @ ry @ rx
 
 
 @dataclass
@@ -181,7 +172,7 @@ class SynthTown:
         pitch = -np.arctan(route.grade(s))   # nose up on an uphill grade
         roll = np.arctan(route.crossfall)
         m = np.eye(4)
-        m[:3, :3] = _rot(float(h), float(pitch), float(roll))
+        m[:3, :3] = rotation_zyx(float(h), float(pitch), float(roll))
         m[:3, 3] = [float(x), float(y), float(z)]
         return m
 
@@ -203,23 +194,23 @@ class SynthTown:
         return [a for a in self.parked if a.route == trav.route] + list(trav.agents)
 
     def agents_at(self, trav, t):
-        """(agent, bottom centre (3,), yaw) of the agents on the road at time t."""
+        """(agent, bottom centre (3,), heading, rotation (3, 3)) of the agents on the road
+        at time t."""
         out = []
         route = self.routes[trav.route]
         for a in self.agents_of(trav):
             s = a.s0 + a.direction * a.speed * t
             if 0.0 <= s <= route.length:
-                base, yaw = agent_pose(a, route, t)
-                out.append((a, base, yaw))
+                out.append((a, *agent_pose(a, route, t)))
         return out
 
     def ray_scene(self, trav, t):
         """RayScene of the static world plus the traffic at time t."""
         mb = MeshBuilder()
         route = self.routes[trav.route]
-        for i, (a, _, _) in enumerate(self.agents_at(trav, t)):
-            for centre, size, yaw, color, mat in agent_boxes(a, route, t):
-                mb.add_box(centre, size, yaw, color, REFLECT[mat], obj=i)
+        for i, (a, *_) in enumerate(self.agents_at(trav, t)):
+            for centre, size, rot, color, mat in agent_boxes(a, route, t):
+                mb.add_box(centre, size, rot, color, REFLECT[mat], obj=i)
         if self._static_engine is None:
             self._static_engine = EmbreeMesh(self.static_scene())
         return RayScene(self._static_engine, mb.build())

@@ -342,7 +342,7 @@ def test_lidar_boxes_and_point_counts_match_the_devkit(prepared_lyft, lyft_db):
     from mmdet3d.structures import LiDARInstance3DBoxes
     raw, out, _ = prepared_lyft
     frames = infos(out, 'lyft', 'train')['data_list'][::9]
-    checked, with_points = 0, 0
+    checked, with_points, tilted = 0, 0, 0
     for f in frames:
         sample = lyft_db.get('sample', f['token'])
         _, boxes, _ = lyft_db.get_sample_data(sample['data']['LIDAR_TOP'])
@@ -360,6 +360,7 @@ def test_lidar_boxes_and_point_counts_match_the_devkit(prepared_lyft, lyft_db):
             # and differs by ~2e-3 rad under the LiDAR's tilt; docs/data_preparation.md)
             rot = ref.orientation.rotation_matrix
             yaw = np.arctan2(rot[1, 0], rot[0, 0])
+            tilted += rot[2, 2] < np.cos(np.deg2rad(0.5))    # the box tilted in the LiDAR
             assert abs(np.sin((inst['bbox_3d'][6] - yaw) / 2)) < 5e-4      # 1e-3 rad
             assert abs(np.sin((yaw - ref.orientation.yaw_pitch_roll[0]) / 2)) < 5e-3
             bottom = np.array([[*ref.center[:2], ref.center[2] - h / 2, l, w, h, yaw]])
@@ -370,6 +371,7 @@ def test_lidar_boxes_and_point_counts_match_the_devkit(prepared_lyft, lyft_db):
             checked += 1
             with_points += inst['num_lidar_pts'] > 0
     assert checked > 20 and 0 < with_points < checked
+    assert tilted > checked // 4            # SynthTown's boxes lie on graded roads
 
 
 def test_perfect_predictions_on_the_converted_infos_score_exactly_one(prepared_lyft, tmp_path):

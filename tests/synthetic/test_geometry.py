@@ -169,3 +169,26 @@ def test_projected_lidar_depth_matches_the_camera_ray_depth(lyft, world, synthto
             np.quantile(gap, [0.5, 0.9, 0.95])
         checked += 1
     assert checked == 2
+
+
+def test_vehicle_boxes_tilt_with_the_road_and_pedestrians_stand_upright(lyft):
+    """The annotation quaternions carry the road's pitch and roll (as real Lyft boxes do),
+    so a converter that drops the tilt would be caught by the devkit comparison."""
+    from pyquaternion import Quaternion
+    tilt = {}
+    for a in lyft.sample_annotation:
+        r = Quaternion(a['rotation']).rotation_matrix
+        tilt.setdefault(a['category_name'], []).append(np.degrees(np.arccos(np.clip(r[2, 2],
+                                                                                   -1, 1))))
+    assert max(tilt['car']) > 0.5 and np.median(tilt['car']) > 0.2
+    assert max(tilt.get('pedestrian', [0.0])) < 1e-3                 # degrees
+
+
+def test_points_in_a_tilted_box_are_counted_in_its_own_frame():
+    from asyncdepth_plugin.synthetic.objects import rotation_zyx
+    from asyncdepth_plugin.synthetic.simulate import count_points_in_boxes
+    rot = rotation_zyx(0.3, pitch=np.deg2rad(-10))           # nose up
+    box = dict(bottom=np.zeros(3), size=np.array([4.0, 2.0, 1.5]), rotation=rot)
+    top_front = rot @ np.array([1.9, 0.0, 1.45])             # inside, near the top front
+    upright_only = rotation_zyx(0.3) @ np.array([1.9, 0.0, 0.02])   # below the tilted floor
+    assert count_points_in_boxes(np.stack([top_front, upright_only]), [box]) == [1]

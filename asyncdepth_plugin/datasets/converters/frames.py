@@ -56,17 +56,25 @@ def _transform(db, table, row, sd):
 
 
 def global_boxes_of(db, sample):
-    """(N, 7) global boxes (bottom centre, l, w, h, yaw), names, num_lidar_pts (-1 where
-    the table has none), tokens."""
-    boxes, names, npts, toks = [], [], [], []
+    """(N, 7) global boxes (bottom centre, l, w, h, heading), names, num_lidar_pts (-1
+    where the table has none), tokens, and (N, 3) length axes.
+
+    The heading is that of the box's length axis (``atan2(R[1, 0], R[0, 0])`` of the
+    annotation's rotation); the length axes (``R[:, 0]``) keep a tilted box's heading
+    exact through a tilted LiDAR (``transform_lidar_boxes(..., length_axes=...)``).
+    """
+    boxes, names, npts, toks, axes = [], [], [], [], []
     for tok in sample['anns']:
         a = db.get('sample_annotation', tok)
-        yaw = Quaternion(a['rotation']).yaw_pitch_roll[0]
-        boxes.append(annotation_to_box(a['translation'], a['size'], yaw))
+        rot = Quaternion(a['rotation']).rotation_matrix
+        boxes.append(annotation_to_box(a['translation'], a['size'],
+                                       np.arctan2(rot[1, 0], rot[0, 0])))
+        axes.append(rot[:, 0])
         names.append(a['category_name'])
         npts.append(int(a.get('num_lidar_pts', -1)))             # -1: unknown
         toks.append(tok)
-    return np.array(boxes, dtype=np.float64).reshape(-1, 7), names, npts, toks
+    return (np.array(boxes, dtype=np.float64).reshape(-1, 7), names, npts, toks,
+            np.array(axes, dtype=np.float64).reshape(-1, 3))
 
 
 def _cam_instances(boxes_lidar, labels, lidar2cam, cam2img, hw):
@@ -130,8 +138,8 @@ def frame_info(db, sample, cams, data_root, classes, num_pts_feats, on_truncated
     path = osp.join(data_root, lidar_sd['filename'])
     if not osp.isfile(path):
         raise FileNotFoundError(f'sample {sample["token"]}: LiDAR file {path!r} not found')
-    boxes_g, names, npts, ann_toks = global_boxes_of(db, sample)
-    boxes_l = transform_lidar_boxes(boxes_g, np.linalg.inv(lidar2global))
+    boxes_g, names, npts, ann_toks, axes = global_boxes_of(db, sample)
+    boxes_l = transform_lidar_boxes(boxes_g, np.linalg.inv(lidar2global), length_axes=axes)
     label_of = {c: i for i, c in enumerate(classes)}
     labels = [label_of.get(n, -1) for n in names]
     sources = ['annotation' if n >= 0 else 'keyframe sweep' for n in npts]
