@@ -252,3 +252,20 @@ def test_a_monocular_batch_is_refused_with_the_fix():
     model = _model()
     with pytest.raises(ValueError, match='LoadMultiViewImageFromFiles'):
         model.extract_feat(dict(imgs=torch.zeros(1, 3, 32, 32)))
+
+
+def test_batch_projections_read_the_records_once():
+    from asyncdepth_plugin.models import batch_lidar2img
+    aug = np.eye(4)
+    aug[0, 0] = aug[1, 1] = 0.5
+    meta = dict(cam2img=[K], ori_cam2img=[K], lidar2cam=[LIDAR2CAM], img_aug_matrix=[aug])
+    m = batch_lidar2img([meta])
+    assert m.shape == (1, 1, 4, 4)
+    np.testing.assert_allclose(m[0, 0].numpy(), compose_lidar2img(K, LIDAR2CAM, aug),
+                               rtol=1e-6)
+    # intrinsics edited in place (no img_aug_matrix): used as they are
+    k2 = K * np.array([[0.5], [0.5], [1.0]])
+    m = batch_lidar2img([dict(cam2img=[k2], ori_cam2img=[K], lidar2cam=[LIDAR2CAM])])
+    np.testing.assert_allclose(m[0, 0].numpy(), compose_lidar2img(k2, LIDAR2CAM), rtol=1e-6)
+    with pytest.raises(ValueError, match='two records'):
+        batch_lidar2img([dict(meta, cam2img=[k2], sample_idx=3)])
