@@ -183,12 +183,12 @@ def _resident_mb():
         return int(f.read().split()[1]) * resource.getpagesize() / 2**20
 
 
-def _featurizer_variant(config, variant, img_hw, num_traversals, repeats, threads,
-                        featurizer=None):
-    """One variant of :func:`bench_featurizer`, in its own process."""
+def _child_model_cfg(config, threads, featurizer=None):
+    """In a benchmark's child process: register the plugin, set the threads, and return
+    the model config of ``config`` after the knobs (``featurizer``: the knob
+    ``depth_featurizer_type``)."""
     import warnings
     warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
-    from mmdet3d.registry import MODELS
     from mmdet3d.utils import register_all_modules
     from mmengine.config import Config
 
@@ -200,7 +200,14 @@ def _featurizer_variant(config, variant, img_hw, num_traversals, repeats, thread
     cfg = Config.fromfile(config)
     if featurizer is not None:
         cfg.depth_featurizer_type = featurizer
-    mcfg = copy.deepcopy(apply_knobs(cfg).model)
+    return copy.deepcopy(apply_knobs(cfg).model)
+
+
+def _featurizer_variant(config, variant, img_hw, num_traversals, repeats, threads,
+                        featurizer=None):
+    """One variant of :func:`bench_featurizer`, in its own process."""
+    from mmdet3d.registry import MODELS
+    mcfg = _child_model_cfg(config, threads, featurizer)
     if variant == 'without':
         mcfg.type = 'FCOSMono3D'
         mcfg.pop('depth_featurizer')
@@ -362,19 +369,9 @@ def bench_lss(config, img_hw=(96, 128), num_traversals=5, repeats=3, threads=1):
 
 def _lss_variant(config, variant, img_hw, num_traversals, repeats, threads):
     """One variant of :func:`bench_lss`, in its own process."""
-    import warnings
-    warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
     from mmdet3d.registry import MODELS
     from mmdet3d.structures import Det3DDataSample
-    from mmdet3d.utils import register_all_modules
-    from mmengine.config import Config
-
-    import asyncdepth_plugin  # noqa: F401
-    from asyncdepth_plugin.apis import apply_knobs
-
-    register_all_modules(init_default_scope=True)
-    torch.set_num_threads(threads)
-    mcfg = copy.deepcopy(apply_knobs(Config.fromfile(config)).model)
+    mcfg = _child_model_cfg(config, threads)
     if variant == 'without':
         mcfg.type = 'LSSDetector'
         mcfg.pop('depth_featurizer')

@@ -130,7 +130,6 @@ class LSSDetector(Base3DDetector):
             raise ValueError(f'LSSDetector needs multi-view images (B, N, 3, H, W), got '
                              f'{tuple(imgs.shape)}: load them with '
                              "LoadMultiViewImageFromFiles and load_type='frame_based'")
-        b, n = imgs.shape[:2]
         feats = self.img_neck(self.img_backbone(imgs.flatten(0, 1)))
         return (feats[self.img_feat_level], )
 
@@ -167,11 +166,8 @@ class LSSDetector(Base3DDetector):
         return self.add_pred_to_datasample(batch_data_samples, out)
 
     def _forward(self, batch_inputs_dict: dict, batch_data_samples=None):
-        metas = [s.metainfo for s in batch_data_samples]
-        img_feats = self.extract_feat(batch_inputs_dict)
-        lidar2img = batch_lidar2img(metas, device=img_feats[0].device)
-        bev, _ = self.view_transform(img_feats[0], lidar2img)
-        return self.bbox_head(self.bev_neck(self.bev_backbone(bev)))
+        bev, _, _ = self._bev_feats(batch_inputs_dict, batch_data_samples)
+        return self.bbox_head(bev)
 
 
 def _with_bev_grid(pc_range, cell_size, bev_out_stride, view_transform, bbox_head,
