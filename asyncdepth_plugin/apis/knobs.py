@@ -31,7 +31,8 @@ KNOBS = {
     'test_num_traversals': 'past traversals at val / test time (the paper\'s N_max)',
     'depth_pool': "pooling over traversals: 'mean' or 'max'",
     'depth_featurizer_type': "a key of depth_featurizers ('learned', 'downsample_average', "
-                             "'compact'); the fusion and head widths follow",
+                             "'compact', 'compact_stride2'); the fusion and head widths "
+                             "follow",
     'depth_featurizer_init': 'None (random) or a LOCAL checkpoint for the depth backbone',
     'past_noise': 'test-time localisation noise: dict(sigma_t=m, sigma_r=deg, seed=int)',
     'train_past_noise': 'training localisation noise (augmentation), same keys',

@@ -76,7 +76,9 @@ def test_data_root_and_info_files_reach_datasets_and_evaluators(prepared_lyft, t
 
 @pytest.mark.parametrize('kind,cls,width', [('learned', 'DepthFeaturizer', 192),
                                             ('downsample_average', 'DownsampleAverage', 65),
-                                            ('compact', 'CompactDepthFeaturizer', 192)])
+                                            ('compact', 'CompactDepthFeaturizer', 192),
+                                            ('compact_stride2', 'CompactDepthFeaturizer',
+                                             192)])
 def test_featurizer_type_and_the_widths_follow(kind, cls, width):
     model = MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_type={kind}').model)
     assert type(model.depth_featurizer).__name__ == cls

@@ -18,6 +18,14 @@ depth_featurizers = dict(
                             depth_encoding='raw'),
     # beyond the paper: per-pixel traversal statistics through ONE half-width ResNet-18
     compact=dict(type='CompactDepthFeaturizer', depth_encoding='scaled', depth_scale=50.0),
+    # the same on statistics max-pooled x2 (a quarter of the CNN's work); the FPN starts
+    # at level 0 so the levels keep the image strides 8..128
+    compact_stride2=dict(type='CompactDepthFeaturizer', input_stride=2,
+                         depth_encoding='scaled', depth_scale=50.0,
+                         neck=dict(type='mmdet.FPN', in_channels=[32, 64, 128, 256],
+                                   out_channels=128, start_level=0,
+                                   add_extra_convs='on_output', num_outs=5,
+                                   relu_before_extra_convs=True)),
 )
 depth_featurizer_type = 'learned'
 depth_pool = 'mean'
