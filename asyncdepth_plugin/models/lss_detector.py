@@ -28,42 +28,16 @@ from mmdet3d.registry import MODELS
 from mmdet3d.structures import LiDARInstance3DBoxes
 from mmengine.structures import InstanceData
 
-from ..structures import compose_lidar2img
+from ..structures import multiview_lidar2img
 
 __all__ = ['LSSDetector', 'batch_lidar2img']
 
 
 def batch_lidar2img(metas: Sequence[dict], device=None, dtype=torch.float32) -> torch.Tensor:
     """(B, N, 4, 4) projections of the augmented LiDAR frame into the final images, from
-    the packed metas: ``structures.compose_lidar2img`` per camera.
-
-    With ``img_aug_matrix`` recorded (RandomImageAug3D) the intrinsics must be the loaded
-    ones (``ori_cam2img``); without it ``cam2img`` is used as it is (a transform that edits
-    the intrinsics in place then holds the image augmentation). ``lidar_aug_matrix`` is
-    applied when recorded.
-
-    Raises:
-        ValueError: for both records at once (an edited ``cam2img`` and an
-            ``img_aug_matrix``), naming the sample.
-    """
-    out = []
-    for meta in metas:
-        n = len(meta['lidar2cam'])
-        img_aug = meta.get('img_aug_matrix')
-        cam2img = meta['cam2img']
-        if img_aug is not None:
-            ori = meta.get('ori_cam2img', cam2img)
-            if any(not np.allclose(np.asarray(a), np.asarray(b)) for a, b in zip(cam2img, ori)):
-                raise ValueError(f'sample {meta.get("sample_idx")}: cam2img was edited in '
-                                 'place and img_aug_matrix recorded as well (two records '
-                                 'of the image augmentation)')
-            cam2img = ori
-        else:
-            img_aug = [None] * n
-        lidar_aug = meta.get('lidar_aug_matrix')
-        out.append(np.stack([compose_lidar2img(cam2img[i], meta['lidar2cam'][i], img_aug[i],
-                                               lidar_aug) for i in range(n)]))
-    return torch.as_tensor(np.stack(out), dtype=dtype, device=device)
+    the packed metas (``structures.multiview_lidar2img`` per sample)."""
+    return torch.as_tensor(np.stack([multiview_lidar2img(m) for m in metas]), dtype=dtype,
+                           device=device)
 
 
 @MODELS.register_module()

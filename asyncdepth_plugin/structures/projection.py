@@ -6,14 +6,14 @@ camera-frame z) and the pixel ``(q[0] / q[2], q[1] / q[2])``, continuous, pixel 
 covering ``[j, j + 1)``. The inverse (a pixel at a depth back to the LiDAR frame, Lift-
 Splat's frustum) is ``inv(lidar2img) @ [u d, v d, d, 1]``.
 """
-from typing import Optional, Tuple
+from typing import Mapping, Optional, Tuple
 
 import numpy as np
 from mmdet3d.structures import points_cam2img
 
 from .augmentation import as_matrix4, projective_pixel_map
 
-__all__ = ['compose_lidar2img', 'project_to_image', 'image_extent']
+__all__ = ['compose_lidar2img', 'multiview_lidar2img', 'project_to_image', 'image_extent']
 
 
 def compose_lidar2img(cam2img, lidar2cam, img_aug: Optional[np.ndarray] = None,
@@ -35,6 +35,50 @@ def compose_lidar2img(cam2img, lidar2cam, img_aug: Optional[np.ndarray] = None,
     if lidar_aug is not None:
         m = m @ np.linalg.inv(as_matrix4(lidar_aug))
     return m
+
+
+def multiview_lidar2img(records: Mapping) -> np.ndarray:
+    """The projections of a multi-view sample's cameras, read from its records (a
+    pipeline's ``results`` or a packed meta): the one policy for which intrinsics hold.
+
+    With ``img_aug_matrix`` recorded (RandomImageAug3D), the image augmentation is that
+    record and the intrinsics are the loaded ones (``ori_cam2img``, else ``cam2img``);
+    without it, ``cam2img`` is used as it is (a transform that edits the intrinsics in
+    place then holds the image augmentation). ``lidar_aug_matrix`` is applied when
+    recorded.
+
+    Args:
+        records (Mapping): ``lidar2cam`` (N x (4, 4)), ``cam2img`` (N), optionally
+            ``ori_cam2img``, ``img_aug_matrix``, ``lidar_aug_matrix``, ``sample_idx``.
+
+    Returns:
+        np.ndarray: (N, 4, 4) float64, :func:`compose_lidar2img` per camera.
+
+    Raises:
+        ValueError: for both records of the image augmentation at once (``cam2img``
+            edited in place and ``img_aug_matrix``), or for lists of different lengths;
+            the message names the sample.
+    """
+    lidar2cam, cam2img = records['lidar2cam'], records['cam2img']
+    n, sample = len(lidar2cam), records.get('sample_idx')
+    img_aug = records.get('img_aug_matrix')
+    if img_aug is None:
+        img_aug = [None] * n
+    else:
+        ori = records.get('ori_cam2img')
+        ori = cam2img if ori is None else ori
+        if len(ori) == len(cam2img) and any(
+                not np.allclose(as_matrix4(a), as_matrix4(b)) for a, b in zip(cam2img, ori)):
+            raise ValueError(f'sample {sample}: cam2img was edited in place and '
+                             'img_aug_matrix recorded as well (two records of the image '
+                             'augmentation); record it with RandomImageAug3D only')
+        cam2img = ori
+    if len(cam2img) != n or len(img_aug) != n:
+        raise ValueError(f'sample {sample}: {n} lidar2cam but {len(cam2img)} cam2img and '
+                         f'{len(img_aug)} img_aug_matrix')
+    lidar_aug = records.get('lidar_aug_matrix')
+    return np.stack([compose_lidar2img(cam2img[i], lidar2cam[i], img_aug[i], lidar_aug)
+                     for i in range(n)])
 
 
 def project_to_image(points_cam, cam2img) -> Tuple[np.ndarray, np.ndarray]:

@@ -19,6 +19,7 @@ from asyncdepth_plugin.structures import (
     image_extent,
     lidar_aug_matrix,
     lidar_boxes_to_camera,
+    multiview_lidar2img,
     project_to_image,
     projective_pixel_map,
 )
@@ -125,14 +126,30 @@ def test_multi_view_renderer_equals_one_render_per_camera_with_its_own_matrices(
                                                    torch.tensor(12.0), atol=0.3)
 
 
-def test_multi_view_renderer_refuses_cam2img_edited_in_place():
+def test_multi_view_renderer_and_view_transform_read_the_intrinsics_alike():
+    """One policy (structures.multiview_lidar2img) for the renderer and the Lift-Splat
+    view transform: without img_aug_matrix an edited cam2img is used as it is; with it
+    as well, the two records are refused, naming the sample."""
+    from asyncdepth_plugin.models import batch_lidar2img
     k2 = K.copy()
     k2[0, 0] *= 2
     results = dict(past_points=[_wall(0)], past_mask=np.array([True]),
                    lidar2cam=[LIDAR2CAM_FRONT], cam2img=[k2], ori_cam2img=[K],
                    img_shape=(48, 64), sample_idx=7)
-    with pytest.raises(ValueError, match='RandomImageAug3D instead \\(sample 7\\)'):
-        TRANSFORMS.build(dict(type='AsyncDepthRenderer'))(results)
+    renderer = TRANSFORMS.build(dict(type='AsyncDepthRenderer'))
+    depth = renderer(dict(results))['past_depth']
+    want = render_depth(torch.from_numpy(_wall(0)),
+                        torch.tensor(compose_lidar2img(k2, LIDAR2CAM_FRONT)[None],
+                                     dtype=torch.float32), (48, 64))[0]
+    assert (want > 0).sum() > 50 and torch.equal(depth[0, 0], want)
+    np.testing.assert_allclose(batch_lidar2img([results])[0].numpy(),
+                               multiview_lidar2img(results), rtol=1e-6)
+    both = dict(results, img_aug_matrix=[np.eye(4)])
+    for fn in (renderer, lambda r: batch_lidar2img([r])):
+        with pytest.raises(ValueError, match='sample 7: cam2img was edited in place'):
+            fn(dict(both))
+    with pytest.raises(ValueError, match='sample 7: 2 lidar2cam but 1 cam2img'):
+        multiview_lidar2img(dict(results, lidar2cam=[LIDAR2CAM_FRONT] * 2))
 
 
 def test_box_conventions_round_trip():

@@ -15,7 +15,7 @@ from mmcv.transforms import BaseTransform
 from mmdet3d.registry import TRANSFORMS
 
 from ...ops import render_depth
-from ...structures import as_matrix4, compose_lidar2img, image_aug_matrix
+from ...structures import as_matrix4, image_aug_matrix, multiview_lidar2img
 from ..lidar_io import load_lidar_bin
 
 __all__ = ['AsyncDepthRenderer', 'image_aug_matrix']
@@ -39,8 +39,10 @@ class AsyncDepthRenderer(BaseTransform):
       aligned with the final image.
     - Multi-view samples (``lidar2cam`` a list of N, as LoadMultiViewImageFromFiles
       gives): camera i uses ``compose_lidar2img(ori_cam2img[i], lidar2cam[i],
-      img_aug_matrix[i], lidar_aug_matrix)``; ``cam2img`` must be unedited (image
-      augmentation recorded by ``RandomImageAug3D``).
+      img_aug_matrix[i], lidar_aug_matrix)`` when ``RandomImageAug3D`` recorded the image
+      augmentation, else the current ``cam2img`` as it is
+      (:func:`~asyncdepth_plugin.structures.multiview_lidar2img`, the same policy as
+      the Lift-Splat view transform's); a flip or resize recorded in neither is refused.
 
     3D augmentation: where a ``lidar_aug_matrix`` is recorded (``RandomSceneAug3D``), the
     past points were moved with the scene and the projection undoes it (``inv(lidar_aug)``);
@@ -97,27 +99,13 @@ class AsyncDepthRenderer(BaseTransform):
             if lidar_aug is not None:
                 m = m @ np.linalg.inv(as_matrix4(lidar_aug))
             return m[None], False
-        n = len(lidar2cam)
-        ori = results.get('ori_cam2img', results.get('cam2img'))
-        img_aug = results.get('img_aug_matrix')
-        if img_aug is None:
-            if results.get('scale_factor') not in (None, 1.0) or results.get('flip'):
-                raise NotImplementedError(
-                    'AsyncDepthRenderer: a multi-view sample augmented without '
-                    'img_aug_matrix; use RandomImageAug3D for multi-view image '
-                    f'augmentation (sample {results.get("sample_idx")})')
-            img_aug = [None] * n
-        if len(ori) != n or len(img_aug) != n:
-            raise ValueError(f'AsyncDepthRenderer: {n} lidar2cam but {len(ori)} cam2img and '
-                             f'{len(img_aug)} img_aug_matrix (sample '
-                             f'{results.get("sample_idx")})')
-        cur = results.get('cam2img', ori)
-        if any(not np.allclose(as_matrix4(a), as_matrix4(b)) for a, b in zip(cur, ori)):
-            raise ValueError('AsyncDepthRenderer: cam2img was edited in place on a '
-                             'multi-view sample; record the image augmentation with '
-                             f'RandomImageAug3D instead (sample {results.get("sample_idx")})')
-        return np.stack([compose_lidar2img(ori[i], lidar2cam[i], img_aug[i], lidar_aug)
-                         for i in range(n)]), True
+        if results.get('img_aug_matrix') is None and (
+                results.get('scale_factor') not in (None, 1.0) or results.get('flip')):
+            raise NotImplementedError(
+                'AsyncDepthRenderer: a multi-view sample augmented without '
+                'img_aug_matrix; use RandomImageAug3D for multi-view image '
+                f'augmentation (sample {results.get("sample_idx")})')
+        return multiview_lidar2img(results), True
 
     def __repr__(self):
         return f'{self.__class__.__name__}(sync={self.sync})'
