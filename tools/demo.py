@@ -24,7 +24,7 @@ from asyncdepth_plugin.apis.study import run_study, study_paths
 # handful of test boxes), the compact depth branch (one CNN on per-pixel traversal
 # statistics: 0.42 s a training step against the baseline's 0.27 s; one ResNet per
 # traversal: 0.99 s), every 8th test frame.
-DEMO = dict(preset='study', fmt='lyft', iters=1800, variants=(), eval_frame_stride=8,
+DEMO = dict(preset='study', fmt='lyft', iters=1600, variants=(), eval_frame_stride=8,
             ablation_cells=[], figures=2, workers=2,
             options=dict(classes=['car', 'pedestrian'], depth_featurizer_type='compact'))
 
