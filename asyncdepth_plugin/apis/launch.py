@@ -10,6 +10,7 @@ import logging
 import os
 import os.path as osp
 
+import torch
 from mmengine.config import Config, DictAction
 from mmengine.logging import print_log
 from mmengine.registry import RUNNERS
@@ -118,6 +119,10 @@ def train_main(argv=None):
     cfg = _apply_train_args(_load_cfg(args), args)
     runner = build_runner(cfg)
     runner.train()
+    # end the process group before exit: left to the interpreter's teardown, gloo's
+    # threads can abort the process (SIGABRT) after a finished training
+    if torch.distributed.is_available() and torch.distributed.is_initialized():
+        torch.distributed.destroy_process_group()
     return runner
 
 
