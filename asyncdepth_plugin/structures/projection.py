@@ -67,8 +67,7 @@ def multiview_lidar2img(records: Mapping) -> np.ndarray:
     else:
         ori = records.get('ori_cam2img')
         ori = cam2img if ori is None else ori
-        if len(ori) == len(cam2img) and any(
-                not np.allclose(as_matrix4(a), as_matrix4(b)) for a, b in zip(cam2img, ori)):
+        if any(not np.allclose(as_matrix4(a), as_matrix4(b)) for a, b in zip(cam2img, ori)):
             raise ValueError(f'sample {sample}: cam2img was edited in place and '
                              'img_aug_matrix recorded as well (two records of the image '
                              'augmentation); record it with RandomImageAug3D only')
