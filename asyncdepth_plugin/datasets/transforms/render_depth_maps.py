@@ -15,7 +15,7 @@ from mmcv.transforms import BaseTransform
 from mmdet3d.registry import TRANSFORMS
 
 from ...ops import render_depth
-from ...structures import as_matrix4, image_aug_matrix, multiview_lidar2img
+from ...structures import as_matrix4, compose_lidar2img, image_aug_matrix, multiview_lidar2img
 from ..lidar_io import load_lidar_bin
 
 __all__ = ['AsyncDepthRenderer', 'image_aug_matrix']
@@ -95,9 +95,9 @@ class AsyncDepthRenderer(BaseTransform):
         if not multi:
             k = results.get('ori_cam2img')
             k = as_matrix4(results['cam2img'] if k is None else k)
-            m = image_aug_matrix(results) @ k @ as_matrix4(lidar2cam)
-            if lidar_aug is not None:
-                m = m @ np.linalg.inv(as_matrix4(lidar_aug))
+            # image_aug_matrix() already acts on [u z, v z, z, 1]: compose it outside
+            m = image_aug_matrix(results) @ compose_lidar2img(k, lidar2cam,
+                                                              lidar_aug=lidar_aug)
             return m[None], False
         if results.get('img_aug_matrix') is None and (
                 results.get('scale_factor') not in (None, 1.0) or results.get('flip')):
