@@ -33,6 +33,9 @@ KNOBS = {
     'depth_featurizer_type': "a key of depth_featurizers ('learned', 'downsample_average', "
                              "'compact', 'compact_stride2'); the fusion and head widths "
                              "follow",
+    'depth_channels': "width of the depth branch's levels (its neck's out_channels; None: "
+                      "the featurizer's own, the authors' 128); the fusion and head widths "
+                      "follow",
     'depth_featurizer_init': 'None (random) or a LOCAL checkpoint for the depth backbone',
     'past_noise': 'test-time localisation noise: dict(sigma_t=m, sigma_r=deg, seed=int)',
     'train_past_noise': 'training localisation noise (augmentation), same keys',
@@ -184,6 +187,11 @@ def _apply_model(cfg):
     feat = model['depth_featurizer']
     if cfg.get('depth_pool') is not None and 'pool' in feat:
         feat['pool'] = cfg.depth_pool
+    if cfg.get('depth_channels') is not None:
+        if not isinstance(feat.get('neck'), dict):
+            raise KeyError(f'knob depth_channels: the depth featurizer {feat.get("type")!r} '
+                           'has no neck whose width it could set')
+        feat['neck']['out_channels'] = int(cfg.depth_channels)
     if 'depth_featurizer_init' in cfg and isinstance(feat.get('backbone'), dict):
         path = cfg.depth_featurizer_init
         if path is not None and not osp.isfile(path):

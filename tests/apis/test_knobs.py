@@ -94,6 +94,23 @@ def test_featurizer_type_and_the_widths_follow(kind, cls, width):
         MODELS.build(wrong.model)
 
 
+@pytest.mark.parametrize('kind', ['learned', 'compact', 'compact_stride2'])
+def test_depth_channels_sets_the_branch_width_and_the_head_follows(kind):
+    model = MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_type={kind}',
+                              'depth_channels=32').model)
+    assert model.depth_featurizer.out_channels == 32
+    assert model.bbox_head.cls_convs[0].conv.in_channels == 64 + 32
+    feats = model.extract_feat(dict(imgs=torch.rand(1, 3, 64, 96),
+                                    past_depth=torch.full((1, 5, 64, 96), 20.0),
+                                    past_mask=torch.ones(1, 5, dtype=torch.bool)))
+    assert [f.shape[1] for f in feats] == [96] * 5
+    # the entry in the config is not edited: another build without the knob is 128 wide
+    assert MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_type={kind}').model
+                        ).depth_featurizer.out_channels == 128
+    with pytest.raises(KeyError, match='has no neck'):
+        load(ASYNCDEPTH, 'depth_featurizer_type=downsample_average', 'depth_channels=32')
+
+
 def test_pooling_and_featurizer_init(tmp_path):
     model = MODELS.build(load(ASYNCDEPTH, 'depth_pool=max').model)
     assert model.depth_featurizer.pool == 'max'

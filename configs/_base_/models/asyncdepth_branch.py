@@ -17,7 +17,10 @@ depth_featurizers = dict(
     downsample_average=dict(type='DownsampleAverage', strides=(8, 16, 32, 64, 128),
                             depth_encoding='raw'),
     # beyond the paper: per-pixel traversal statistics through ONE half-width ResNet-18
-    compact=dict(type='CompactDepthFeaturizer', depth_encoding='scaled', depth_scale=50.0),
+    compact=dict(type='CompactDepthFeaturizer', depth_encoding='scaled', depth_scale=50.0,
+                 neck=dict(type='mmdet.FPN', in_channels=[32, 64, 128, 256],
+                           out_channels=128, start_level=1, add_extra_convs='on_output',
+                           num_outs=5, relu_before_extra_convs=True)),
     # the same on statistics max-pooled x2 (a quarter of the CNN's work); the FPN starts
     # at level 0 so the levels keep the image strides 8..128
     compact_stride2=dict(type='CompactDepthFeaturizer', input_stride=2,
@@ -28,6 +31,7 @@ depth_featurizers = dict(
                                    relu_before_extra_convs=True)),
 )
 depth_featurizer_type = 'learned'
+depth_channels = None      # the neck width of the chosen entry (128, the authors')
 depth_pool = 'mean'
 depth_featurizer_init = None
 asyncdepth_model = dict(type='AsyncDepthFCOSMono3D',
