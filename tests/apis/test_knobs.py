@@ -74,11 +74,12 @@ def test_data_root_and_info_files_reach_datasets_and_evaluators(prepared_lyft, t
         apply_knobs(cfg)
 
 
-@pytest.mark.parametrize('kind,cls,width', [('learned', 'DepthFeaturizer', 192),
+# the CPU configs: image FPN 64 wide, depth branch 32 (the paper's 2 : 1)
+@pytest.mark.parametrize('kind,cls,width', [('learned', 'DepthFeaturizer', 96),
                                             ('downsample_average', 'DownsampleAverage', 65),
-                                            ('compact', 'CompactDepthFeaturizer', 192),
+                                            ('compact', 'CompactDepthFeaturizer', 96),
                                             ('compact_stride2', 'CompactDepthFeaturizer',
-                                             192)])
+                                             96)])
 def test_featurizer_type_and_the_widths_follow(kind, cls, width):
     model = MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_type={kind}').model)
     assert type(model.depth_featurizer).__name__ == cls
@@ -97,16 +98,17 @@ def test_featurizer_type_and_the_widths_follow(kind, cls, width):
 @pytest.mark.parametrize('kind', ['learned', 'compact', 'compact_stride2'])
 def test_depth_channels_sets_the_branch_width_and_the_head_follows(kind):
     model = MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_type={kind}',
-                              'depth_channels=32').model)
-    assert model.depth_featurizer.out_channels == 32
-    assert model.bbox_head.cls_convs[0].conv.in_channels == 64 + 32
+                              'depth_channels=128').model)
+    assert model.depth_featurizer.out_channels == 128
+    assert model.bbox_head.cls_convs[0].conv.in_channels == 64 + 128
     feats = model.extract_feat(dict(imgs=torch.rand(1, 3, 64, 96),
                                     past_depth=torch.full((1, 5, 64, 96), 20.0),
                                     past_mask=torch.ones(1, 5, dtype=torch.bool)))
-    assert [f.shape[1] for f in feats] == [96] * 5
-    # the entry in the config is not edited: another build without the knob is 128 wide
+    assert [f.shape[1] for f in feats] == [192] * 5
+    # the entry in the config is not edited: another build without the knob has the CPU
+    # configs' width (half the image FPN's 64)
     assert MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_type={kind}').model
-                        ).depth_featurizer.out_channels == 128
+                        ).depth_featurizer.out_channels == 32
     with pytest.raises(KeyError, match='has no neck'):
         load(ASYNCDEPTH, 'depth_featurizer_type=downsample_average', 'depth_channels=32')
 

@@ -54,7 +54,7 @@ def test_trains_evaluates_and_predicts(lyft_data_root, tmp_path):
     assert any(n.startswith('backbone.bn1.') for n in changed)
     moved = {n for n, b in model.named_buffers() if n in stats and not torch.equal(stats[n], b)}
     assert {'backbone.bn1.running_mean', 'depth_featurizer.backbone.bn1.running_mean'} <= moved
-    assert model.bbox_head.cls_convs[0].conv.in_channels == 192   # image neck 64 + depth branch 128
+    assert model.bbox_head.cls_convs[0].conv.in_channels == 96    # image neck 64 + depth branch 32
     reports = glob.glob(osp.join(str(tmp_path), '*', 'asyncdepth_eval', 'metrics.json'))
     assert len(reports) == 1
     res = json.load(open(reports[0]))

@@ -225,7 +225,7 @@ def test_trains_and_is_evaluated_by_the_metric_through_the_runner(config, lyft_d
         assert any(n.startswith(part) for n in changed), part
     ad = config == ASYNCDEPTH
     assert any(n.startswith('depth_featurizer.') for n in changed) == ad
-    assert model.view_transform.depth_net.in_channels == (192 if ad else 64)
+    assert model.view_transform.depth_net.in_channels == (64 + 32 if ad else 64)
     res = json.load(open(glob.glob(osp.join(str(tmp_path), '*', 'asyncdepth_eval',
                                             'metrics.json'))[0]))
     assert sum(res['num_pred']['0-50'].values()) > 0

@@ -8,7 +8,10 @@
 # - the depth branch trains its BN too, and sees metres / 50 (raw metres, -1 to 90, are
 #   the authors' input to a pretrained, norm-frozen ResNet);
 # - the image FPN and the head are 64 channels wide instead of 256 (halves the CPU step:
-#   0.27 s instead of 0.55 s at 128 x 153, batch 4; docs/experiments.md).
+#   0.27 s instead of 0.55 s at 128 x 153, batch 4; docs/experiments.md);
+# - the depth branch's levels are half the head's width (32), the paper's image : depth
+#   ratio (256 : 128); at 128 they outnumbered the image channels 2 : 1 and AsyncDepth lost
+#   near-car AP on a second world (docs/results.md section 10).
 _base_ = ['mmdet3d::_base_/models/fcos3d.py', './asyncdepth_branch.py']
 
 head_width = 64
@@ -30,7 +33,11 @@ model = dict(
 
 # The depth branch (./asyncdepth_branch.py) trained from random init: BN in train mode,
 # metres / 50 as input.
+# the entries' width (the knob depth_channels, None here, overrides it)
 depth_featurizers = dict(
-    learned=dict(backbone=dict(norm_eval=False), depth_encoding='scaled', depth_scale=50.0),
-    downsample_average=dict(depth_encoding='scaled', depth_scale=50.0))
+    learned=dict(backbone=dict(norm_eval=False), depth_encoding='scaled', depth_scale=50.0,
+                 neck=dict(out_channels=head_width // 2)),
+    downsample_average=dict(depth_encoding='scaled', depth_scale=50.0),
+    compact=dict(neck=dict(out_channels=head_width // 2)),
+    compact_stride2=dict(neck=dict(out_channels=head_width // 2)))
 asyncdepth_model = dict(depth_featurizer=depth_featurizers['learned'])
