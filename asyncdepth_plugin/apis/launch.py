@@ -119,9 +119,11 @@ def train_main(argv=None):
     cfg = _apply_train_args(_load_cfg(args), args)
     runner = build_runner(cfg)
     runner.train()
-    # end the process group before exit: left to the interpreter's teardown, gloo's
-    # threads can abort the process (SIGABRT) after a finished training
+    # end the process group before exit, every rank at once: left to the interpreter's
+    # teardown, or destroyed while another rank still communicates, gloo's threads can
+    # abort the process (SIGABRT) after a finished training
     if torch.distributed.is_available() and torch.distributed.is_initialized():
+        torch.distributed.barrier()
         torch.distributed.destroy_process_group()
     return runner
 
