@@ -34,8 +34,8 @@ KNOBS = {
                              "'compact', 'compact_stride2'); the fusion and head widths "
                              "follow",
     'depth_channels': "width of the depth branch's levels (its neck's out_channels; None: "
-                      "the featurizer's own, the authors' 128); the fusion and head widths "
-                      "follow",
+                      "the entry's own: 128 at the authors' settings, 32 in the CPU "
+                      "configs); the fusion and head widths follow",
     'depth_featurizer_init': 'None (random) or a LOCAL checkpoint for the depth backbone',
     'past_noise': 'test-time localisation noise: dict(sigma_t=m, sigma_r=deg, seed=int)',
     'train_past_noise': 'training localisation noise (augmentation), same keys',

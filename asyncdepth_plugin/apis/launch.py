@@ -119,12 +119,7 @@ def train_main(argv=None):
     cfg = _apply_train_args(_load_cfg(args), args)
     runner = build_runner(cfg)
     runner.train()
-    # end the process group before exit, every rank at once: left to the interpreter's
-    # teardown, or destroyed while another rank still communicates, gloo's threads can
-    # abort the process (SIGABRT) after a finished training
-    if torch.distributed.is_available() and torch.distributed.is_initialized():
-        torch.distributed.barrier()
-        torch.distributed.destroy_process_group()
+    _end_distributed()
     return runner
 
 
@@ -136,4 +131,15 @@ def test_main(argv=None):
     cfg = _load_cfg(args)
     cfg.load_from = args.checkpoint
     runner = build_runner(cfg)
-    return runner.test()
+    metrics = runner.test()
+    _end_distributed()
+    return metrics
+
+
+def _end_distributed():
+    """End the process group (if any) before exit, every rank at once: left to the
+    interpreter's teardown, or destroyed while another rank still communicates, gloo's
+    threads can abort a finished run (SIGABRT)."""
+    if torch.distributed.is_available() and torch.distributed.is_initialized():
+        torch.distributed.barrier()
+        torch.distributed.destroy_process_group()

@@ -11,6 +11,9 @@ depth_backbone = dict(type='mmdet.ResNet', depth=18, in_channels=1, num_stages=4
 depth_fpn = dict(type='mmdet.FPN', in_channels=[64, 128, 256, 512], out_channels=128,
                  start_level=1, add_extra_convs='on_output', num_outs=5,
                  relu_before_extra_convs=True)
+# the FPN of the compact featurizers (on a half-width ResNet-18)
+compact_fpn = dict(type='mmdet.FPN', in_channels=[32, 64, 128, 256], out_channels=128,
+                   add_extra_convs='on_output', num_outs=5, relu_before_extra_convs=True)
 depth_featurizers = dict(
     learned=dict(type='DepthFeaturizer', backbone=depth_backbone, neck=depth_fpn,
                  pool='mean', depth_encoding='raw'),
@@ -18,17 +21,12 @@ depth_featurizers = dict(
                             depth_encoding='raw'),
     # beyond the paper: per-pixel traversal statistics through ONE half-width ResNet-18
     compact=dict(type='CompactDepthFeaturizer', depth_encoding='scaled', depth_scale=50.0,
-                 neck=dict(type='mmdet.FPN', in_channels=[32, 64, 128, 256],
-                           out_channels=128, start_level=1, add_extra_convs='on_output',
-                           num_outs=5, relu_before_extra_convs=True)),
+                 neck=dict(compact_fpn, start_level=1)),
     # the same on statistics max-pooled x2 (a quarter of the CNN's work); the FPN starts
     # at level 0 so the levels keep the image strides 8..128
     compact_stride2=dict(type='CompactDepthFeaturizer', input_stride=2,
                          depth_encoding='scaled', depth_scale=50.0,
-                         neck=dict(type='mmdet.FPN', in_channels=[32, 64, 128, 256],
-                                   out_channels=128, start_level=0,
-                                   add_extra_convs='on_output', num_outs=5,
-                                   relu_before_extra_convs=True)),
+                         neck=dict(compact_fpn, start_level=0)),
 )
 depth_featurizer_type = 'learned'
 depth_channels = None      # the neck width of the chosen entry (128, the authors')
