@@ -8,9 +8,12 @@ Per pixel, over the real traversals (``mask``) whose map has a point there: the 
 of traversals with a point, and the mean, min and max of their encoded depths
 (:func:`~.depth_featurizer.encode_depth`; -1 where no traversal has a point). These are
 symmetric in the traversals, so the output does not depend on their order, and a
-masked traversal changes nothing. ``input_stride`` > 1 max-pools the statistics first
-(the farthest valid value wins, as in the depth maps); use an FPN with
-``start_level=0`` then, so the levels keep the image's strides.
+masked traversal changes nothing. ``input_stride`` s > 1 max-pools each traversal's depth
+map by s before the statistics: the farthest point of each s x s cell wins, the rule of
+the depth maps themselves, so a pooled map is the map rendered at 1 / s resolution, and
+the statistics (the costliest part of the branch at full resolution) run on s^2 times
+fewer pixels. Use an FPN with ``start_level=0`` then, so the levels keep the image's
+strides.
 """
 from typing import Optional, Tuple
 
@@ -60,7 +63,8 @@ class CompactDepthFeaturizer(BaseModule):
             half width (base_channels 32).
         neck (dict): An mmdet neck. Default: FPN [32, 64, 128, 256] -> 128, start level 1,
             5 outputs (strides 8..128).
-        input_stride (int): Max-pool the statistics by this factor first. Defaults to 1.
+        input_stride (int): Max-pool each traversal's depth map by this factor before
+            the statistics. Defaults to 1.
         depth_encoding (str): See :func:`encode_depth`. Defaults to 'scaled'.
         depth_scale (float): Its constant in metres. Defaults to 50.
         init_cfg (dict, optional): mmengine init config.
@@ -94,12 +98,16 @@ class CompactDepthFeaturizer(BaseModule):
         self.input_stride = int(input_stride)
         self.depth_encoding, self.depth_scale = depth_encoding, float(depth_scale)
 
+    def statistics(self, depth: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """The CNN's input: (B, T, H, W) metres and (B, T) mask -> (B, 4, H', W') with
+        H' = ceil(H / input_stride), W' likewise."""
+        if self.input_stride > 1:
+            s = self.input_stride
+            depth = F.max_pool2d(depth, s, s, ceil_mode=True)
+        return traversal_statistics(depth, mask, self.depth_encoding, self.depth_scale)
+
     def forward(self, depth: torch.Tensor, mask: torch.Tensor) -> Tuple[torch.Tensor, ...]:
         """Args: depth (B, T, H, W) or (B, N, T, H, W) metres, mask (B, T) or (B, N, T)
         bool. Returns: per level (B, C, h_l, w_l) (multi-view: B * N images)."""
         depth, mask = fold_views(depth, mask)
-        x = traversal_statistics(depth, mask, self.depth_encoding, self.depth_scale)
-        if self.input_stride > 1:
-            s = self.input_stride
-            x = F.max_pool2d(x, s, s, ceil_mode=True)
-        return tuple(self.neck(self.backbone(x)))
+        return tuple(self.neck(self.backbone(self.statistics(depth, mask))))

@@ -135,6 +135,28 @@ def test_compact_featurizer_levels_and_invariance():
             (8, 12), (4, 6), (2, 3), (1, 2), (1, 1)]
 
 
+def test_input_stride_pools_each_traversal_map_before_the_statistics():
+    """A 2 x 2 cell holds the farthest point of each traversal's map (the map rendered at
+    half resolution), so the statistics count traversals per cell, not per pixel."""
+    model = MODELS.build(dict(type='CompactDepthFeaturizer', input_stride=2,
+                              depth_encoding='scaled', depth_scale=10.0))
+    depth = torch.full((1, 3, 4, 5), -1.0)
+    depth[0, 0, 0, 0], depth[0, 0, 1, 1] = 10.0, 30.0      # traversal 0: two points, cell 0
+    depth[0, 1, 0, 1] = 20.0                                # traversal 1: one point, cell 0
+    depth[0, 2, 3, 4] = 50.0                                # the odd column's cell (1, 2)
+    mask = torch.ones(1, 3, dtype=torch.bool)
+    s = model.statistics(depth, mask)
+    assert tuple(s.shape) == (1, 4, 2, 3)
+    # frac 2 / 3 of the traversals; per traversal its farthest point (3.0, 2.0)
+    torch.testing.assert_close(s[0, :, 0, 0], torch.tensor([2 / 3, 2.5, 2.0, 3.0]))
+    torch.testing.assert_close(s[0, :, 1, 2], torch.tensor([1 / 3, 5.0, 5.0, 5.0]))
+    torch.testing.assert_close(s[0, :, 0, 1], torch.tensor([0.0, -1.0, -1.0, -1.0]))
+    # pooling the statistics instead counts 1 / 3: no single pixel has two traversals
+    pooled_after = torch.nn.functional.max_pool2d(
+        traversal_statistics(depth, mask, 'scaled', 10.0), 2, 2, ceil_mode=True)
+    torch.testing.assert_close(pooled_after[0, 0, 0, 0], torch.tensor(1 / 3))
+
+
 @pytest.mark.parametrize('kind', ['DepthFeaturizer', 'DownsampleAverage',
                                   'CompactDepthFeaturizer'])
 def test_multi_view_input_is_per_image_camera_major(kind):
