@@ -130,8 +130,11 @@ if __name__ == '__main__':
                              SYNTHTOWN, hw, a.repeats)
             print_featurizer('SynthTown config, compact depth branch (traversal statistics, '
                              'one half-width R18 + FPN)', SYNTHTOWN, hw, a.repeats, 'compact')
-            print_featurizer('SynthTown config, compact depth branch on statistics pooled x2',
+            print_featurizer('SynthTown config, compact depth branch on depth maps pooled x2',
                              SYNTHTOWN, hw, a.repeats, 'compact_stride2')
+            print_featurizer('SynthTown config, compact_lite depth branch (maps pooled x2, '
+                             'one quarter-width R18 + FPN)', SYNTHTOWN, hw, a.repeats,
+                             'compact_lite')
         print_featurizer('paper-sized config (R101-caffe-DCN image backbone, R18 + FPN '
                          'depth branch)', PAPER, tuple(a.paper_hw), a.paper_repeats)
     if a.only in (None, 'bev_pool'):

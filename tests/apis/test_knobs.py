@@ -79,7 +79,8 @@ def test_data_root_and_info_files_reach_datasets_and_evaluators(prepared_lyft, t
                                             ('downsample_average', 'DownsampleAverage', 65),
                                             ('compact', 'CompactDepthFeaturizer', 96),
                                             ('compact_stride2', 'CompactDepthFeaturizer',
-                                             96)])
+                                             96),
+                                            ('compact_lite', 'CompactDepthFeaturizer', 96)])
 def test_featurizer_type_and_the_widths_follow(kind, cls, width):
     model = MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_type={kind}').model)
     assert type(model.depth_featurizer).__name__ == cls
@@ -95,7 +96,8 @@ def test_featurizer_type_and_the_widths_follow(kind, cls, width):
         MODELS.build(wrong.model)
 
 
-@pytest.mark.parametrize('kind', ['learned', 'compact', 'compact_stride2'])
+@pytest.mark.parametrize('kind', ['learned', 'compact', 'compact_stride2',
+                                  'compact_lite'])
 def test_depth_channels_sets_the_branch_width_and_the_head_follows(kind):
     model = MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_type={kind}',
                               'depth_channels=128').model)

@@ -22,11 +22,20 @@ depth_featurizers = dict(
     # beyond the paper: per-pixel traversal statistics through ONE half-width ResNet-18
     compact=dict(type='CompactDepthFeaturizer', depth_encoding='scaled', depth_scale=50.0,
                  neck=dict(compact_fpn, start_level=1)),
-    # the same on statistics max-pooled x2 (a quarter of the CNN's work); the FPN starts
-    # at level 0 so the levels keep the image strides 8..128
+    # the same on depth maps max-pooled x2 (a quarter of the work); the FPN starts at
+    # level 0 so the levels keep the image strides 8..128
     compact_stride2=dict(type='CompactDepthFeaturizer', input_stride=2,
                          depth_encoding='scaled', depth_scale=50.0,
                          neck=dict(compact_fpn, start_level=0)),
+    # the deployable one: maps pooled x2 and a quarter-width ResNet-18 (base 16)
+    compact_lite=dict(type='CompactDepthFeaturizer', input_stride=2,
+                      depth_encoding='scaled', depth_scale=50.0,
+                      backbone=dict(type='mmdet.ResNet', depth=18, in_channels=4,
+                                    base_channels=16, num_stages=4, out_indices=(0, 1, 2, 3),
+                                    style='pytorch', norm_eval=False,
+                                    norm_cfg=dict(type='BN', requires_grad=True),
+                                    init_cfg=None),
+                      neck=dict(compact_fpn, in_channels=[16, 32, 64, 128], start_level=0)),
 )
 depth_featurizer_type = 'learned'
 depth_channels = None      # the neck width of the chosen entry (128, the authors')

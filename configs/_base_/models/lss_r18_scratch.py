@@ -30,5 +30,6 @@ depth_featurizers = dict(
                  neck=dict(out_channels=img_width // 2)),
     downsample_average=dict(depth_encoding='scaled', depth_scale=50.0),
     compact=dict(neck=dict(out_channels=img_width // 2)),
-    compact_stride2=dict(neck=dict(out_channels=img_width // 2)))
+    compact_stride2=dict(neck=dict(out_channels=img_width // 2)),
+    compact_lite=dict(neck=dict(out_channels=img_width // 2)))
 asyncdepth_model = dict(depth_featurizer=depth_featurizers['learned'])
