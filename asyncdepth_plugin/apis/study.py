@@ -56,7 +56,9 @@ TRAIN_VARIANTS = {
     'max-pool': dict(depth_pool='max'),
     'sync-depth': dict(sync_depth=True),
     'noise-aug': dict(train_past_noise=dict(sigma_t=0.2, sigma_r=1.0, seed=None)),
+    'learned': dict(depth_featurizer_type='learned'),
     'compact': dict(depth_featurizer_type='compact'),
+    'compact-lite': dict(depth_featurizer_type='compact_lite'),
 }
 
 _PREPARED = dict(lyft='lyft-resplit', ithaca365='ithaca365')
