@@ -27,7 +27,8 @@ depth_featurizers = dict(
     compact_stride2=dict(type='CompactDepthFeaturizer', input_stride=2,
                          depth_encoding='scaled', depth_scale=50.0,
                          neck=dict(compact_fpn, start_level=0)),
-    # the deployable one: maps pooled x2 and a quarter-width ResNet-18 (base 16)
+    # the cheapest: maps pooled x2 and a quarter-width ResNet-18 (base 16); +7-12 % CPU
+    # latency, but 36 % of compact's gain on SynthTown (docs/results.md section 11)
     compact_lite=dict(type='CompactDepthFeaturizer', input_stride=2,
                       depth_encoding='scaled', depth_scale=50.0,
                       backbone=dict(type='mmdet.ResNet', depth=18, in_channels=4,
