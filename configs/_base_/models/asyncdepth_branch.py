@@ -11,7 +11,12 @@ depth_backbone = dict(type='mmdet.ResNet', depth=18, in_channels=1, num_stages=4
 depth_fpn = dict(type='mmdet.FPN', in_channels=[64, 128, 256, 512], out_channels=128,
                  start_level=1, add_extra_convs='on_output', num_outs=5,
                  relu_before_extra_convs=True)
-# the FPN of the compact featurizers (on a half-width ResNet-18)
+# the CNN of the compact featurizers: a half-width ResNet-18 on the 4 statistics channels
+# (CompactDepthFeaturizer's default), and its FPN
+compact_backbone = dict(type='mmdet.ResNet', depth=18, in_channels=4, base_channels=32,
+                        num_stages=4, out_indices=(0, 1, 2, 3), style='pytorch',
+                        norm_eval=False, norm_cfg=dict(type='BN', requires_grad=True),
+                        init_cfg=None)
 compact_fpn = dict(type='mmdet.FPN', in_channels=[32, 64, 128, 256], out_channels=128,
                    add_extra_convs='on_output', num_outs=5, relu_before_extra_convs=True)
 depth_featurizers = dict(
@@ -31,11 +36,7 @@ depth_featurizers = dict(
     # latency, but 36 % of compact's gain on SynthTown (docs/results.md section 11)
     compact_lite=dict(type='CompactDepthFeaturizer', input_stride=2,
                       depth_encoding='scaled', depth_scale=50.0,
-                      backbone=dict(type='mmdet.ResNet', depth=18, in_channels=4,
-                                    base_channels=16, num_stages=4, out_indices=(0, 1, 2, 3),
-                                    style='pytorch', norm_eval=False,
-                                    norm_cfg=dict(type='BN', requires_grad=True),
-                                    init_cfg=None),
+                      backbone=dict(compact_backbone, base_channels=16),
                       neck=dict(compact_fpn, in_channels=[16, 32, 64, 128], start_level=0)),
 )
 depth_featurizer_type = 'learned'
