@@ -22,7 +22,7 @@ import torch.nn.functional as F
 from mmdet3d.registry import MODELS
 from mmengine.model import BaseModule
 
-from .depth_featurizer import DEPTH_ENCODINGS, encode_depth, fold_views
+from .depth_featurizer import DEPTH_ENCODINGS, fold_views
 
 __all__ = ['CompactDepthFeaturizer', 'traversal_statistics']
 
@@ -31,25 +31,41 @@ def traversal_statistics(depth: torch.Tensor, mask: torch.Tensor, encoding: str 
                          depth_scale: float = 50.0) -> torch.Tensor:
     """Per-pixel statistics over the traversals.
 
+    The encodings are monotonic, so the min and max are taken on the metres and only
+    the (B, H, W) results are encoded; the (B, T, H, W) maps are read a few times, never
+    encoded whole (at 384 x 800 these statistics were the branch's costliest part).
+
     Args:
-        depth (Tensor): (B, T, H, W) metres, -1 empty.
+        depth (Tensor): (B, T, H, W) metres, <= 0 (-1) empty.
         mask (Tensor): (B, T) bool, real traversals.
-        encoding (str): Depth encoding of the mean / min / max channels.
+        encoding (str): Depth encoding of the mean / min / max channels
+            (:func:`~.depth_featurizer.encode_depth`).
         depth_scale (float): Its constant.
 
     Returns:
         Tensor: (B, 4, H, W): fraction of real traversals with a point, then mean, min
         and max encoded depth (-1 where no traversal has a point).
     """
-    valid = (depth > 0) & mask.bool()[:, :, None, None]
-    enc = encode_depth(depth, encoding, depth_scale)
+    if encoding not in DEPTH_ENCODINGS:
+        raise ValueError(f'depth encoding must be one of {DEPTH_ENCODINGS}, got {encoding!r}')
+    mask = mask.bool()
+    if not bool(mask.all()):
+        depth = torch.where(mask[:, :, None, None], depth, torch.full_like(depth, -1.0))
+    valid = depth > 0
     n = valid.sum(1)
     has = n > 0
+    count = n.clamp(min=1).to(depth.dtype)
+    near = torch.where(valid, depth, torch.full_like(depth, float('inf'))).amin(1)
+    far = depth.amax(1)                                   # <= 0 where no point
+    if encoding == 'inverse':                             # decreasing: min <-> max
+        inv = torch.where(valid, depth_scale / depth.clamp(min=1e-6), torch.zeros_like(depth))
+        mean, lo, hi = inv.sum(1) / count, depth_scale / far.clamp(min=1e-6), depth_scale / near
+    else:
+        scale = depth_scale if encoding == 'scaled' else 1.0
+        mean = depth.clamp(min=0).sum(1) / (count * scale)
+        lo, hi = near / scale, far / scale
     frac = n.to(depth.dtype) / mask.sum(1).clamp(min=1).to(depth.dtype)[:, None, None]
     empty = torch.full_like(frac, -1.0)
-    mean = torch.where(valid, enc, torch.zeros_like(enc)).sum(1) / n.clamp(min=1)
-    lo = torch.where(valid, enc, torch.full_like(enc, float('inf'))).amin(1)
-    hi = torch.where(valid, enc, torch.full_like(enc, float('-inf'))).amax(1)
     return torch.stack([frac, torch.where(has, mean, empty), torch.where(has, lo, empty),
                         torch.where(has, hi, empty)], 1)
 

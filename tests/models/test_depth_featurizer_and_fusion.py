@@ -108,6 +108,32 @@ def test_traversal_statistics_values_and_order_invariance():
                                traversal_statistics(depth, mask))
 
 
+@pytest.mark.parametrize('encoding', ['raw', 'scaled', 'inverse'])
+def test_traversal_statistics_match_the_encoded_per_pixel_definition(encoding):
+    """min / max / mean of the ENCODED depths of the real traversals with a point (the
+    function takes the extremes on metres: the encodings are monotonic)."""
+    g = torch.Generator().manual_seed(0)
+    depth = torch.rand(2, 5, 6, 7, generator=g) * 60
+    depth[torch.rand(depth.shape, generator=g) < 0.5] = -1.0
+    depth[0, :, 0, 0] = -1.0                                   # no traversal: empty
+    depth[1, 2, 1, 1] = 0.0                                    # 0 m counts as empty
+    mask = torch.tensor([[True, True, True, True, False], [True, True, True, False, False]])
+    enc = encode_depth(depth, encoding, 10.0)
+    valid = (depth > 0) & mask[:, :, None, None]
+    expected = torch.full((2, 4, 6, 7), -1.0)
+    for b in range(2):
+        for i in range(6):
+            for j in range(7):
+                v = enc[b, valid[b, :, i, j], i, j]
+                expected[b, 0, i, j] = len(v) / mask[b].sum()
+                if len(v):
+                    expected[b, 1:, i, j] = torch.stack([v.mean(), v.min(), v.max()])
+    assert (expected[:, 0] == 0).any() and (expected[:, 0] == 1).any()
+    torch.testing.assert_close(traversal_statistics(depth, mask, encoding, 10.0), expected)
+    with pytest.raises(ValueError, match='encoding'):
+        traversal_statistics(depth, mask, 'log')
+
+
 def test_compact_featurizer_levels_and_invariance():
     model = MODELS.build(dict(type='CompactDepthFeaturizer')).eval()
     depth = torch.full((2, 4, 64, 96), -1.0)
