@@ -135,6 +135,9 @@ if __name__ == '__main__':
             print_featurizer('SynthTown config, compact_lite depth branch (maps pooled x2, '
                              'one quarter-width R18 + FPN)', SYNTHTOWN, hw, a.repeats,
                              'compact_lite')
+            print_featurizer('SynthTown config, compact_lite_s2d depth branch (full-'
+                             'resolution statistics, space to depth x2, the same CNN)',
+                             SYNTHTOWN, hw, a.repeats, 'compact_lite_s2d')
         print_featurizer('paper-sized config (R101-caffe-DCN image backbone, R18 + FPN '
                          'depth branch)', PAPER, tuple(a.paper_hw), a.paper_repeats)
     if a.only in (None, 'bev_pool'):

@@ -31,8 +31,8 @@ KNOBS = {
     'test_num_traversals': 'past traversals at val / test time (the paper\'s N_max)',
     'depth_pool': "pooling over traversals: 'mean' or 'max'",
     'depth_featurizer_type': "a key of depth_featurizers ('learned', 'downsample_average', "
-                             "'compact', 'compact_stride2', 'compact_lite'); the fusion and "
-                             "head widths follow",
+                             "'compact', 'compact_stride2', 'compact_lite', "
+                             "'compact_lite_s2d'); the fusion and head widths follow",
     'depth_channels': "width of the depth branch's levels (its neck's out_channels; None: "
                       "the entry's own: 128 at the authors' settings, 32 in the CPU "
                       "configs); the fusion and head widths follow",

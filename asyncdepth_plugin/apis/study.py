@@ -59,6 +59,7 @@ TRAIN_VARIANTS = {
     'learned': dict(depth_featurizer_type='learned'),
     'compact': dict(depth_featurizer_type='compact'),
     'compact-lite': dict(depth_featurizer_type='compact_lite'),
+    'compact-lite-s2d': dict(depth_featurizer_type='compact_lite_s2d'),
 }
 
 _PREPARED = dict(lyft='lyft-resplit', ithaca365='ithaca365')

@@ -80,7 +80,9 @@ def test_data_root_and_info_files_reach_datasets_and_evaluators(prepared_lyft, t
                                             ('compact', 'CompactDepthFeaturizer', 96),
                                             ('compact_stride2', 'CompactDepthFeaturizer',
                                              96),
-                                            ('compact_lite', 'CompactDepthFeaturizer', 96)])
+                                            ('compact_lite', 'CompactDepthFeaturizer', 96),
+                                            ('compact_lite_s2d', 'CompactDepthFeaturizer',
+                                             96)])
 def test_featurizer_type_and_the_widths_follow(kind, cls, width):
     model = MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_type={kind}').model)
     assert type(model.depth_featurizer).__name__ == cls
@@ -97,7 +99,7 @@ def test_featurizer_type_and_the_widths_follow(kind, cls, width):
 
 
 @pytest.mark.parametrize('kind', ['learned', 'compact', 'compact_stride2',
-                                  'compact_lite'])
+                                  'compact_lite', 'compact_lite_s2d'])
 def test_depth_channels_sets_the_branch_width_and_the_head_follows(kind):
     model = MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_type={kind}',
                               'depth_channels=128').model)

@@ -183,6 +183,45 @@ def test_input_stride_pools_each_traversal_map_before_the_statistics():
     torch.testing.assert_close(pooled_after[0, 0, 0, 0], torch.tensor(1 / 3))
 
 
+def test_space_to_depth_keeps_every_full_resolution_statistic_as_a_channel():
+    """input_reduce='space_to_depth': the full-resolution statistics, each 2 x 2 cell's
+    pixels stacked as channels (nothing dropped, unlike max-pooling), odd sizes padded
+    with empty pixels; the backbone must take the 16 channels."""
+    lite = dict(type='mmdet.ResNet', depth=18, in_channels=16, base_channels=16,
+                num_stages=4, out_indices=(0, 1, 2, 3), style='pytorch', norm_eval=False,
+                norm_cfg=dict(type='BN', requires_grad=True), init_cfg=None)
+    fpn = dict(type='mmdet.FPN', in_channels=[16, 32, 64, 128], out_channels=32,
+               start_level=0, add_extra_convs='on_output', num_outs=5,
+               relu_before_extra_convs=True)
+    model = MODELS.build(dict(type='CompactDepthFeaturizer', input_stride=2,
+                              input_reduce='space_to_depth', backbone=lite, neck=fpn,
+                              depth_encoding='scaled', depth_scale=10.0)).eval()
+    depth = torch.full((1, 3, 4, 5), -1.0)
+    depth[0, 0, 0, 0], depth[0, 0, 1, 1] = 10.0, 30.0      # the near point survives too
+    depth[0, 1, 0, 1] = 20.0
+    depth[0, 2, 3, 4] = 50.0                                # the odd column's cell (1, 2)
+    mask = torch.ones(1, 3, dtype=torch.bool)
+    s = model.statistics(depth, mask)
+    assert tuple(s.shape) == (1, 16, 2, 3)
+    full = traversal_statistics(depth, mask, 'scaled', 10.0)
+    for i in range(2):
+        for j in range(2):
+            # channel 4 * k + 2 * i + j: statistic k of pixel (i, j) of the cell
+            torch.testing.assert_close(s[0, 2 * i + j::4, 0, 0], full[0, :, i, j])
+    torch.testing.assert_close(s[0, 2::4, 1, 2], full[0, :, 3, 4])      # (1, 0) of its cell
+    for padded in (1, 3):                                               # column 5
+        torch.testing.assert_close(s[0, padded::4, 1, 2], torch.tensor([0.0, -1.0, -1.0, -1.0]))
+    with torch.no_grad():
+        levels = model(torch.rand(2, 3, 64, 96) * 40, torch.ones(2, 3, dtype=torch.bool))
+    assert [tuple(o.shape) for o in levels] == [(2, 32, 8, 12), (2, 32, 4, 6),
+                                                (2, 32, 2, 3), (2, 32, 1, 2), (2, 32, 1, 1)]
+    with pytest.raises(ValueError, match='in_channels=16'):
+        MODELS.build(dict(type='CompactDepthFeaturizer', input_stride=2,
+                          input_reduce='space_to_depth'))
+    with pytest.raises(ValueError, match='input_reduce'):
+        MODELS.build(dict(type='CompactDepthFeaturizer', input_reduce='avg'))
+
+
 @pytest.mark.parametrize('kind', ['DepthFeaturizer', 'DownsampleAverage',
                                   'CompactDepthFeaturizer'])
 def test_multi_view_input_is_per_image_camera_major(kind):

@@ -38,6 +38,14 @@ depth_featurizers = dict(
                       depth_encoding='scaled', depth_scale=50.0,
                       backbone=dict(compact_backbone, base_channels=16),
                       neck=dict(compact_fpn, in_channels=[16, 32, 64, 128], start_level=0)),
+    # compact_lite's CNN on the FULL-resolution statistics, each 2 x 2 cell's pixels
+    # stacked as 16 channels (space to depth) instead of the maps max-pooled x2
+    compact_lite_s2d=dict(type='CompactDepthFeaturizer', input_stride=2,
+                          input_reduce='space_to_depth', depth_encoding='scaled',
+                          depth_scale=50.0,
+                          backbone=dict(compact_backbone, base_channels=16, in_channels=16),
+                          neck=dict(compact_fpn, in_channels=[16, 32, 64, 128],
+                                    start_level=0)),
 )
 depth_featurizer_type = 'learned'
 depth_channels = None      # the neck width of the chosen entry (128, the authors')

@@ -31,5 +31,6 @@ depth_featurizers = dict(
     downsample_average=dict(depth_encoding='scaled', depth_scale=50.0),
     compact=dict(neck=dict(out_channels=img_width // 2)),
     compact_stride2=dict(neck=dict(out_channels=img_width // 2)),
-    compact_lite=dict(neck=dict(out_channels=img_width // 2)))
+    compact_lite=dict(neck=dict(out_channels=img_width // 2)),
+    compact_lite_s2d=dict(neck=dict(out_channels=img_width // 2)))
 asyncdepth_model = dict(depth_featurizer=depth_featurizers['learned'])
