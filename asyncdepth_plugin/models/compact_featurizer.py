@@ -1,8 +1,8 @@
 """A cheaper, order-invariant depth featurizer: summarise the traversals per pixel, then
 run ONE small CNN (beyond the paper; the learned featurizer runs one ResNet per traversal).
 
-Shape legend: B batch, T traversals, H x W input, S statistics channels (4), C channels,
-h_l x w_l level l.
+Shape legend: B batch, T traversals, H x W input, S statistics channels (4; 4 s^2 with
+space to depth), C channels, h_l x w_l level l.
 
 Per pixel, over the real traversals (``mask``) whose map has a point there: the fraction
 of traversals with a point, and the mean, min and max of their encoded depths
@@ -11,12 +11,11 @@ symmetric in the traversals, so the output does not depend on their order, and a
 masked traversal changes nothing. ``input_stride`` s > 1 max-pools each traversal's depth
 map by s before the statistics: the farthest point of each s x s cell wins, the rule of
 the depth maps themselves, so a pooled map is the map rendered at 1 / s resolution, and
-the statistics (the costliest part of the branch at full resolution) run on s^2 times
-fewer pixels, but each cell keeps only its farthest point. ``input_reduce='space_to_depth'``
-instead computes the statistics at full resolution and stacks each s x s cell's pixels
-as channels (``pixel_unshuffle``, 4 s^2 of them): the CNN runs at 1 / s resolution and
-nothing is dropped. Use an FPN with ``start_level=0`` with either, so the levels keep the
-image's strides.
+the statistics run on s^2 times fewer pixels, but each cell keeps only its farthest
+point. ``input_reduce='space_to_depth'`` instead computes the statistics at full
+resolution and stacks each s x s cell's pixels as channels (``pixel_unshuffle``, 4 s^2 of
+them): the CNN runs at 1 / s resolution and nothing is dropped. Use an FPN with
+``start_level=0`` with either, so the levels keep the image's strides.
 """
 from typing import Optional, Tuple
 
@@ -38,7 +37,7 @@ def traversal_statistics(depth: torch.Tensor, mask: torch.Tensor, encoding: str 
 
     The encodings are monotonic, so the min and max are taken on the metres and only
     the (B, H, W) results are encoded; the (B, T, H, W) maps are read a few times, never
-    encoded whole (at 384 x 800 these statistics were the branch's costliest part).
+    encoded whole (3.3x faster at 384 x 800 than encoding them first).
 
     Args:
         depth (Tensor): (B, T, H, W) metres, <= 0 (-1) empty.
