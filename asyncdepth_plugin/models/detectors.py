@@ -13,7 +13,7 @@ from mmengine.logging import print_log
 from .lss_detector import LSSDetector
 
 __all__ = ['AsyncDepthMixin', 'AsyncDepthFCOSMono3D', 'AsyncDepthLSSDetector',
-           'asyncdepth_detector']
+           'asyncdepth_detector', 'compose', 'registered_detector']
 
 
 class AsyncDepthMixin:
@@ -86,9 +86,6 @@ class AsyncDepthLSSDetector(AsyncDepthMixin, LSSDetector):
     depth net (the authors' placement; fusion ``depth_levels=[0]``: the stride-8 level)."""
 
 
-_COMPOSED = {}
-
-
 @MODELS.register_module(name='AsyncDepthDetector')
 def asyncdepth_detector(base, depth_featurizer, fusion, **kwargs):
     """Build ``base`` (a registered detector name) with the AsyncDepth branch.
@@ -102,27 +99,45 @@ def asyncdepth_detector(base, depth_featurizer, fusion, **kwargs):
     Returns:
         nn.Module: an instance of ``AsyncDepth<Base>`` (AsyncDepthMixin + the base class).
     """
+    cls = compose(AsyncDepthMixin, 'AsyncDepth', registered_detector(base, 'AsyncDepthDetector'))
+    return cls(depth_featurizer=depth_featurizer, fusion=fusion, **kwargs)
+
+
+def registered_detector(base: str, who: str) -> type:
+    """The registered detector class named ``base`` (a clear error otherwise)."""
     cls = MODELS.get(base)
     if cls is None or not isinstance(cls, type):
-        raise KeyError(f'AsyncDepthDetector: base {base!r} is not a registered detector')
-    return _compose(cls)(depth_featurizer=depth_featurizer, fusion=fusion, **kwargs)
+        raise KeyError(f'{who}: base {base!r} is not a registered detector')
+    return cls
 
 
-def _compose(cls):
-    """The class ``AsyncDepth<Base>`` (AsyncDepthMixin + ``cls``), made once."""
-    if cls not in _COMPOSED:
-        name = f'AsyncDepth{cls.__name__}'
-        _COMPOSED[cls] = type(name, (AsyncDepthMixin, cls),
-                              {'__module__': __name__, '__qualname__': name})
-    return _COMPOSED[cls]
+_COMPOSED = {}
+# the mixins that compose by name prefix: ``<prefix><Base>`` is (mixin, Base)
+_PREFIXES = {}
+
+
+def compose(mixin: type, prefix: str, cls: type) -> type:
+    """The class ``<prefix><Base>`` (``mixin`` + ``cls``), made once per pair."""
+    _PREFIXES[prefix] = mixin
+    if (mixin, cls) not in _COMPOSED:
+        name = f'{prefix}{cls.__name__}'
+        _COMPOSED[(mixin, cls)] = type(name, (mixin, cls),
+                                       {'__module__': __name__, '__qualname__': name})
+    return _COMPOSED[(mixin, cls)]
+
+
+_PREFIXES['AsyncDepth'] = AsyncDepthMixin
 
 
 def __getattr__(name):
     """Composed classes by name (PEP 562), so that pickle, which stores a class as
     ``module.name``, finds ``AsyncDepthSMOKEMono3D`` even in a fresh process."""
-    prefix = 'AsyncDepth'
-    if name.startswith(prefix) and len(name) > len(prefix):
-        cls = MODELS.get(name[len(prefix):])
-        if isinstance(cls, type):
-            return _compose(cls)
+    for prefix, mixin in list(_PREFIXES.items()):
+        if name.startswith(prefix) and len(name) > len(prefix):
+            rest = name[len(prefix):]
+            cls = MODELS.get(rest)
+            if not isinstance(cls, type) and rest.startswith(tuple(_PREFIXES)):
+                cls = __getattr__(rest)         # nested compositions
+            if isinstance(cls, type):
+                return compose(mixin, prefix, cls)
     raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
