@@ -41,6 +41,10 @@ KNOBS = {
     'train_past_noise': 'training localisation noise (augmentation), same keys',
     'sync_depth': 'True: render the current LiDAR scan instead (the SyncDepth oracle)',
     'max_iters': 'training length; schedulers ending at the old length end at the new one',
+    'depth_supervision': 'None, or a DenseDepthHead config (e.g. dict(loss_weight=1.0)): '
+                         'train with the current LiDAR scan as a dense depth target of the '
+                         'features the head sees (beyond the paper; training pipelines '
+                         'only, nothing changes at test time)',
 }
 
 _TRAIN_LOADERS = ('train_dataloader', )
@@ -220,6 +224,42 @@ def _apply_schedule(cfg):
             s['T_max'] = n - s.get('begin', 0)
 
 
+def _apply_supervision(cfg):
+    value = cfg.get('depth_supervision')
+    if value is None or value is False:             # dict() / True: on, the defaults
+        return
+    value = {} if value is True else dict(value)
+    model = cfg.get('model')
+    if not isinstance(model, dict) or 'bbox_head' not in model:
+        raise KeyError('knob depth_supervision: the model has no bbox_head (single-stage '
+                       'image detectors only: FCOS3D, SMOKE and their AsyncDepth versions)')
+    if model.get('type') == 'DepthSupervisedDetector':          # applied before
+        model['depth_supervision'].update(value)
+    else:
+        base = model.get('type')
+        if base == 'AsyncDepthDetector':
+            raise KeyError("knob depth_supervision: name the composed class (e.g. "
+                           "type='AsyncDepthSMOKEMono3D') instead of AsyncDepthDetector")
+        cfg['model'] = dict(model, type='DepthSupervisedDetector', base=base,
+                            depth_supervision=dict(dict(type='DenseDepthHead'), **value))
+    pre = cfg.model.get('data_preprocessor') or {}
+    if pre.get('type') != 'AsyncDepthDataPreprocessor':
+        raise KeyError('knob depth_supervision: the data preprocessor must be '
+                       f'AsyncDepthDataPreprocessor (it pads the target), not {pre.get("type")!r}')
+    pipelines = list(iter_pipelines(cfg, 'train'))
+    _require(pipelines, 'depth_supervision', 'pipeline', 'train')
+    for pipe in pipelines:
+        packs = [i for i, t in enumerate(pipe) if t.get('type') == 'PackAsyncDepthInputs']
+        if not packs:
+            raise KeyError('knob depth_supervision: a training pipeline without '
+                           'PackAsyncDepthInputs (it packs the target)')
+        pack = pipe[packs[-1]]
+        if not any(t.get('type') == 'RenderDepthTarget' for t in pipe):
+            pipe.insert(packs[-1], dict(type='RenderDepthTarget'))
+        if 'depth_target' not in pack['keys']:
+            pack['keys'] = list(pack['keys']) + ['depth_target']
+
+
 def apply_knobs(cfg: Config) -> Config:
     """Write the config's knobs (:data:`KNOBS`) into its pipelines, model, evaluators and
     schedule, in place.
@@ -240,5 +280,6 @@ def apply_knobs(cfg: Config) -> Config:
     _apply_data(cfg)
     _apply_traversals(cfg)
     _apply_model(cfg)
+    _apply_supervision(cfg)
     _apply_schedule(cfg)
     return cfg

@@ -1,6 +1,12 @@
 from .compact_featurizer import CompactDepthFeaturizer, traversal_statistics
 from .data_preprocessor import AsyncDepthDataPreprocessor
 from .depth_featurizer import DepthFeaturizer, DownsampleAverage, encode_depth, pool_traversals
+from .depth_supervision import (
+                        DenseDepthHead,
+                        DepthSupervisionMixin,
+                        depth_supervised_detector,
+                        nearest_depth_per_cell,
+)
 from .detectors import (
                         AsyncDepthFCOSMono3D,
                         AsyncDepthLSSDetector,
@@ -15,4 +21,5 @@ __all__ = ['DepthFeaturizer', 'DownsampleAverage', 'FusionConcat', 'pool_travers
            'encode_depth', 'CompactDepthFeaturizer', 'traversal_statistics',
            'AsyncDepthDataPreprocessor', 'AsyncDepthMixin', 'AsyncDepthFCOSMono3D',
            'asyncdepth_detector', 'LSSDetector', 'AsyncDepthLSSDetector', 'LSSViewTransform',
-           'batch_lidar2img']
+           'batch_lidar2img', 'DenseDepthHead', 'DepthSupervisionMixin',
+           'depth_supervised_detector', 'nearest_depth_per_cell']

@@ -13,7 +13,7 @@ from mmengine.logging import print_log
 from .lss_detector import LSSDetector
 
 __all__ = ['AsyncDepthMixin', 'AsyncDepthFCOSMono3D', 'AsyncDepthLSSDetector',
-           'asyncdepth_detector', 'compose', 'registered_detector']
+           'asyncdepth_detector', 'compose', 'register_mixin', 'registered_detector']
 
 
 class AsyncDepthMixin:
@@ -116,9 +116,14 @@ _COMPOSED = {}
 _PREFIXES = {}
 
 
+def register_mixin(prefix: str, mixin: type) -> None:
+    """Let ``<prefix><Base>`` name the composition of ``mixin`` with ``Base`` (pickle)."""
+    _PREFIXES[prefix] = mixin
+
+
 def compose(mixin: type, prefix: str, cls: type) -> type:
     """The class ``<prefix><Base>`` (``mixin`` + ``cls``), made once per pair."""
-    _PREFIXES[prefix] = mixin
+    register_mixin(prefix, mixin)
     if (mixin, cls) not in _COMPOSED:
         name = f'{prefix}{cls.__name__}'
         _COMPOSED[(mixin, cls)] = type(name, (mixin, cls),
@@ -126,7 +131,7 @@ def compose(mixin: type, prefix: str, cls: type) -> type:
     return _COMPOSED[(mixin, cls)]
 
 
-_PREFIXES['AsyncDepth'] = AsyncDepthMixin
+register_mixin('AsyncDepth', AsyncDepthMixin)
 
 
 def __getattr__(name):

@@ -9,12 +9,13 @@ __all__ = ['PackAsyncDepthInputs']
 
 @TRANSFORMS.register_module()
 class PackAsyncDepthInputs(Pack3DDetInputs):
-    """``Pack3DDetInputs`` that also accepts ``past_depth`` (T, H, W) and ``past_mask`` (T,)
-    as model inputs (list them in ``keys``), and packs the frame ``token`` with the stock
-    meta keys (``AsyncDepthDetMetric`` matches predictions to ground truth by it) and the
-    augmentation records ``img_aug_matrix`` / ``lidar_aug_matrix`` (Lift-Splat's geometry);
-    everything else is the stock behaviour."""
-    INPUTS_KEYS = Pack3DDetInputs.INPUTS_KEYS + ['past_depth', 'past_mask']
+    """``Pack3DDetInputs`` that also accepts ``past_depth`` (T, H, W), ``past_mask`` (T,)
+    and the training target ``depth_target`` (H, W) as model inputs (list them in
+    ``keys``), and packs the frame ``token`` with the stock meta keys
+    (``AsyncDepthDetMetric`` matches predictions to ground truth by it) and the
+    augmentation records ``img_aug_matrix`` / ``lidar_aug_matrix`` (Lift-Splat's
+    geometry); everything else is the stock behaviour."""
+    INPUTS_KEYS = Pack3DDetInputs.INPUTS_KEYS + ['past_depth', 'past_mask', 'depth_target']
     META_KEYS = tuple(inspect.signature(Pack3DDetInputs).parameters['meta_keys'].default) + (
         'token', 'img_aug_matrix', 'lidar_aug_matrix')
 

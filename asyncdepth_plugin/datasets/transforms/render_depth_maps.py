@@ -18,7 +18,22 @@ from ...ops import render_depth
 from ...structures import as_matrix4, compose_lidar2img, image_aug_matrix, multiview_lidar2img
 from ..lidar_io import load_lidar_bin
 
-__all__ = ['AsyncDepthRenderer', 'image_aug_matrix']
+__all__ = ['AsyncDepthRenderer', 'RenderDepthTarget', 'current_scan', 'image_aug_matrix']
+
+
+def current_scan(results: dict) -> np.ndarray:
+    """The sample's own LiDAR scan, (P, 3), in the (augmented) LiDAR frame: where a
+    ``lidar_aug_matrix`` is recorded the points move with the scene."""
+    lp = results.get('lidar_points') or {}
+    if 'lidar_path' not in lp:
+        raise KeyError('the current LiDAR scan is needed (SyncDepth / depth targets) but '
+                       f'sample {results.get("sample_idx")} has no lidar_points.lidar_path')
+    pts = load_lidar_bin(lp['lidar_path'], int(lp['num_pts_feats']))[:, :3]
+    aug = results.get('lidar_aug_matrix')
+    if aug is not None:                  # the scan as the augmented scene holds it
+        aug = as_matrix4(aug)
+        pts = pts @ aug[:3, :3].T + aug[:3, 3]
+    return pts
 
 
 @TRANSFORMS.register_module()
@@ -68,13 +83,7 @@ class AsyncDepthRenderer(BaseTransform):
         lidar2img, multi = self.projections(results)
         l2i = torch.as_tensor(lidar2img, dtype=torch.float32)
         if self.sync:
-            lp = results['lidar_points']
-            pts = load_lidar_bin(lp['lidar_path'], int(lp['num_pts_feats']))[:, :3]
-            aug = results.get('lidar_aug_matrix')
-            if aug is not None:          # the scan as the augmented scene holds it
-                aug = as_matrix4(aug)
-                pts = pts @ aug[:3, :3].T + aug[:3, 3]
-            clouds, mask = [pts], np.array([True])
+            clouds, mask = [current_scan(results)], np.array([True])
         else:
             clouds, mask = results['past_points'], np.asarray(results['past_mask'], bool)
         n = l2i.shape[0]
@@ -109,3 +118,26 @@ class AsyncDepthRenderer(BaseTransform):
 
     def __repr__(self):
         return f'{self.__class__.__name__}(sync={self.sync})'
+
+
+@TRANSFORMS.register_module()
+class RenderDepthTarget(BaseTransform):
+    """The CURRENT LiDAR scan as a depth map of the final image(s), a training target
+    (``depth_supervision``, beyond the paper; docs/knobs.md).
+
+    The projection and the rule (max depth per pixel, -1 where empty) are
+    AsyncDepthRenderer's, so target and past maps line up pixel for pixel. Put it after
+    every image and 3D augmentation; the detector never sees it as an input.
+
+    Required keys: ``lidar_points.lidar_path``, ``lidar2cam``, ``ori_cam2img`` (or
+    ``cam2img``), ``img_shape`` and the augmentation records. Added key: ``depth_target``,
+    (H, W) or (N, H, W) float32 tensor.
+    """
+
+    def transform(self, results: dict) -> dict:
+        h, w = results['img_shape'][:2]
+        lidar2img, multi = AsyncDepthRenderer.projections(results)
+        pts = torch.from_numpy(np.ascontiguousarray(current_scan(results), np.float32))
+        depth = render_depth(pts, torch.as_tensor(lidar2img, dtype=torch.float32), (h, w))
+        results['depth_target'] = depth if multi else depth[0]
+        return results

@@ -1,0 +1,168 @@
+"""Dense depth supervision of a detector's per-level features (beyond the paper).
+
+Shape legend: B batch, C channels, Hp x Wp the padded image size, h_l x w_l level l.
+
+Why: on SynthTown the FCOS3D head reads an object's depth from the past depth maps at
+the object's own pixels, where the past traversals saw either the same car (parked for
+good) or the background behind it (a car of today only): it cannot tell the two apart,
+so today's cars are placed too far (docs/results.md section 14). A dense target, the
+current LiDAR scan rendered into the image (``RenderDepthTarget``, training only), tells
+the fused features what is at every pixel NOW; the detector and its head are unchanged,
+and nothing of it runs at test time.
+
+The target of a cell of level l is the NEAREST LiDAR depth among its pixels (the surface
+in front wins); cells without a point are ignored. The loss is the L1 distance of log
+depths, averaged over each level's valid cells, then over the levels.
+"""
+import math
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import torch
+import torch.nn.functional as F
+from mmdet3d.registry import MODELS
+from mmengine.model import BaseModule
+from torch import Tensor, nn
+
+from .detectors import compose, register_mixin, registered_detector
+
+__all__ = ['DenseDepthHead', 'DepthSupervisionMixin', 'depth_supervised_detector',
+           'nearest_depth_per_cell']
+
+
+def nearest_depth_per_cell(depth: Tensor, level_hw: Tuple[int, int]) -> Tensor:
+    """The nearest valid depth of each cell of a (h, w) grid laid over the maps.
+
+    Args:
+        depth (Tensor): (B, Hp, Wp) depth maps, <= 0 where empty (-1 by the rule).
+        level_hw (tuple[int, int]): The grid (a feature level's size). A cell covers
+            ceil(Hp / h) x ceil(Wp / w) pixels from the top left, as a stride-s feature map
+            does; the last row / column of cells may extend past the map.
+
+    Returns:
+        Tensor: (B, h, w), the minimum depth > 0 of each cell, -1 where it has none.
+    """
+    h, w = level_hw
+    hp, wp = depth.shape[-2:]
+    sh, sw = math.ceil(hp / h), math.ceil(wp / w)
+    far = torch.where(depth > 0, depth, torch.full_like(depth, math.inf))
+    far = F.pad(far, (0, w * sw - wp, 0, h * sh - hp), value=math.inf)
+    nearest = -F.max_pool2d(-far[:, None], (sh, sw), stride=(sh, sw))[:, 0]
+    return torch.where(torch.isfinite(nearest), nearest, torch.full_like(nearest, -1.0))
+
+
+@MODELS.register_module()
+class DenseDepthHead(BaseModule):
+    """Predicts the log depth at every cell of every supervised level, with one small conv
+    tower shared across levels (conv 3x3, ReLU, conv 1x1), for the loss only.
+
+    Args:
+        in_channels (int): Channels of the supervised features (for the AsyncDepth
+            detectors, the fused width). None: the detector's head's ``in_channels``
+            (``DepthSupervisionMixin`` fills it in).
+        feat_channels (int): Width of the tower. Defaults to 64.
+        levels (Sequence[int], optional): The supervised levels (indices into the
+            features). None: all. Defaults to None.
+        loss_weight (float): Weight of the loss. Defaults to 1.0.
+        init_depth (float): The depth, in metres, that the untrained head predicts
+            everywhere (the output bias is its log). Defaults to 20.0.
+    """
+
+    def __init__(self, in_channels: Optional[int] = None, feat_channels: int = 64,
+                 levels: Optional[Sequence[int]] = None, loss_weight: float = 1.0,
+                 init_depth: float = 20.0, init_cfg: Optional[dict] = None):
+        super().__init__(init_cfg)
+        if in_channels is None:
+            raise ValueError('DenseDepthHead: in_channels is needed (DepthSupervisionMixin '
+                             "sets it to the detector's head's)")
+        if init_depth <= 0:
+            raise ValueError(f'DenseDepthHead: init_depth must be > 0, got {init_depth}')
+        self.levels = None if levels is None else tuple(int(i) for i in levels)
+        self.loss_weight = float(loss_weight)
+        self.tower = nn.Sequential(nn.Conv2d(in_channels, feat_channels, 3, padding=1),
+                                   nn.ReLU(inplace=True), nn.Conv2d(feat_channels, 1, 1))
+        self.init_log_depth = math.log(init_depth)
+
+    def init_weights(self):
+        super().init_weights()
+        nn.init.normal_(self.tower[-1].weight, std=0.01)
+        nn.init.constant_(self.tower[-1].bias, self.init_log_depth)
+
+    def _chosen(self, feats: Sequence[Tensor]) -> List[Tensor]:
+        if self.levels is None:
+            return list(feats)
+        bad = [i for i in self.levels if not -len(feats) <= i < len(feats)]
+        if bad:
+            raise IndexError(f'DenseDepthHead: levels {bad} out of range for '
+                             f'{len(feats)} feature levels')
+        return [feats[i] for i in self.levels]
+
+    def forward(self, feats: Sequence[Tensor]) -> List[Tensor]:
+        """(B, h_l, w_l) predicted log depths, one per supervised level."""
+        return [self.tower(x)[:, 0] for x in self._chosen(feats)]
+
+    def loss(self, feats: Sequence[Tensor], depth_target: Tensor) -> Dict[str, Tensor]:
+        """``{'loss_dense_depth': ...}`` for the features and the (B, Hp, Wp) target maps
+        (-1 where empty). A batch without any LiDAR point gives a zero loss that still
+        reaches every parameter of the tower (so distributed training stays in step)."""
+        per_level = []
+        zero = None
+        for pred in self(feats):
+            target = nearest_depth_per_cell(depth_target.to(pred), pred.shape[-2:])
+            valid = target > 0
+            zero = pred.sum() * 0 if zero is None else zero + pred.sum() * 0
+            if valid.any():
+                per_level.append((pred[valid] - target[valid].log()).abs().mean())
+        loss = torch.stack(per_level).mean() + zero if per_level else zero
+        return {'loss_dense_depth': self.loss_weight * loss}
+
+
+class DepthSupervisionMixin:
+    """Mixin for single-stage image detectors (``extract_feat`` gives per-level features,
+    ``bbox_head.loss(feats, samples)`` the losses: FCOS3D, SMOKE, and their AsyncDepth
+    versions) that adds the dense depth loss of :class:`DenseDepthHead` on the features
+    the head sees. Prediction is the base detector's, untouched.
+
+    Args:
+        depth_supervision (dict): A DenseDepthHead config; ``in_channels`` defaults to the
+            head's (after AsyncDepth widened it to the fused width).
+        **kwargs: The detector's own arguments.
+    """
+
+    def __init__(self, depth_supervision: dict, **kwargs):
+        super().__init__(**kwargs)
+        cfg = dict(depth_supervision)
+        if cfg.get('in_channels') is None:
+            head = getattr(self, 'bbox_head', None)
+            if head is None or not hasattr(head, 'in_channels'):
+                raise ValueError(f'{type(self).__name__}: set depth_supervision.in_channels '
+                                 '(the detector has no bbox_head.in_channels to follow)')
+            cfg['in_channels'] = head.in_channels
+        self.depth_supervision = MODELS.build(cfg)
+
+    def loss(self, batch_inputs_dict: dict, batch_data_samples: list) -> dict:
+        target = batch_inputs_dict.get('depth_target')
+        if target is None:
+            raise KeyError('depth supervision needs the depth_target input: add '
+                           "RenderDepthTarget before PackAsyncDepthInputs (keys + "
+                           "'depth_target') to the training pipeline, or set the knob "
+                           'depth_supervision (apis/knobs.py), which does both')
+        feats = self.extract_feat(batch_inputs_dict)
+        losses = self.bbox_head.loss(feats, batch_data_samples)
+        losses.update(self.depth_supervision.loss(feats, target))
+        return losses
+
+
+register_mixin('DepthSupervised', DepthSupervisionMixin)
+
+
+@MODELS.register_module(name='DepthSupervisedDetector')
+def depth_supervised_detector(base: str, depth_supervision: dict, **kwargs) -> nn.Module:
+    """Build ``base`` (a registered detector name, e.g. 'FCOSMono3D' or
+    'AsyncDepthFCOSMono3D') with the dense depth loss (:class:`DepthSupervisionMixin`).
+
+    Returns:
+        nn.Module: an instance of ``DepthSupervised<Base>``.
+    """
+    cls = compose(DepthSupervisionMixin, 'DepthSupervised',
+                  registered_detector(base, 'DepthSupervisedDetector'))
+    return cls(depth_supervision=depth_supervision, **kwargs)
