@@ -4,6 +4,7 @@ import copy
 import os.path as osp
 import pickle
 
+import numpy as np
 import pytest
 import torch
 from conftest import REPO
@@ -78,15 +79,32 @@ def _with(path, **knobs):
     return cfg
 
 
-def test_the_target_is_the_current_scan_as_syncdepth_renders_it(lyft_data_root):
+def test_the_target_is_the_nearest_point_of_the_current_scan_where_syncdepth_has_one(
+        lyft_data_root):
     cfg = apply_knobs(_with(ASYNCDEPTH, data_root=lyft_data_root, sync_depth=True,
                             depth_supervision=dict()))
     init_default_scope('mmdet3d')
     sample = DATASETS.build(cfg.train_dataloader.dataset)[0]
-    target = sample['inputs']['depth_target']
+    target, sync = sample['inputs']['depth_target'], sample['inputs']['past_depth'][0]
     assert target.shape == sample['inputs']['img'].shape[-2:]
-    assert (target > 0).sum() > 100
-    assert torch.equal(target, sample['inputs']['past_depth'][0])
+    # the same scan and projection: the same pixels; the nearest point instead of the
+    # farthest where several share one
+    assert torch.equal(target > 0, sync > 0) and (target > 0).sum() > 100
+    assert (target <= sync).all()
+
+
+def test_the_target_keeps_the_nearest_of_two_points_on_one_pixel(tmp_path):
+    from asyncdepth_plugin.datasets.transforms import RenderDepthTarget
+    path = tmp_path / 'scan.bin'
+    # the LiDAR frame is the camera's: both points on the optical axis, 10 m and 20 m
+    np.array([[0, 0, 20, 0], [0, 0, 10, 0], [1, 0, 10, 0]], np.float32).tofile(path)
+    k = np.array([[10.0, 0, 8, 0], [0, 10.0, 8, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+    out = RenderDepthTarget()(dict(lidar_points=dict(lidar_path=str(path), num_pts_feats=4),
+                                   lidar2cam=np.eye(4), cam2img=k, img_shape=(16, 16)))
+    target = out['depth_target']
+    assert target.shape == (16, 16)
+    assert target[8, 8].item() == 10.0 and target[8, 9].item() == 10.0
+    assert (target > 0).sum() == 2
 
 
 @pytest.mark.parametrize('path', [BASELINE, ASYNCDEPTH], ids=['fcos3d', 'asyncdepth'])

@@ -125,9 +125,10 @@ class RenderDepthTarget(BaseTransform):
     """The CURRENT LiDAR scan as a depth map of the final image(s), a training target
     (``depth_supervision``, beyond the paper; docs/knobs.md).
 
-    The projection and the rule (max depth per pixel, -1 where empty) are
-    AsyncDepthRenderer's, so target and past maps line up pixel for pixel. Put it after
-    every image and 3D augmentation; the detector never sees it as an input.
+    The projection is AsyncDepthRenderer's, so target and past maps line up pixel for
+    pixel; the rule is the NEAREST point per pixel (what the camera sees, as the
+    Lift-Splat depth loss renders it), -1 where empty. Put it after every image and 3D
+    augmentation; the detector never sees it as an input.
 
     Required keys: ``lidar_points.lidar_path``, ``lidar2cam``, ``ori_cam2img`` (or
     ``cam2img``), ``img_shape`` and the augmentation records. Added key: ``depth_target``,
@@ -138,6 +139,7 @@ class RenderDepthTarget(BaseTransform):
         h, w = results['img_shape'][:2]
         lidar2img, multi = AsyncDepthRenderer.projections(results)
         pts = torch.from_numpy(np.ascontiguousarray(current_scan(results), np.float32))
-        depth = render_depth(pts, torch.as_tensor(lidar2img, dtype=torch.float32), (h, w))
+        depth = render_depth(pts, torch.as_tensor(lidar2img, dtype=torch.float32), (h, w),
+                             reduce='nearest')
         results['depth_target'] = depth if multi else depth[0]
         return results
