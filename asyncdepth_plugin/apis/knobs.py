@@ -40,6 +40,8 @@ KNOBS = {
     'past_noise': 'test-time localisation noise: dict(sigma_t=m, sigma_r=deg, seed=int)',
     'train_past_noise': 'training localisation noise (augmentation), same keys',
     'sync_depth': 'True: render the current LiDAR scan instead (the SyncDepth oracle)',
+    'past_depth_reduce': "the point a depth map keeps where several share a pixel: "
+                         "'farthest' (the paper's) or 'nearest' (beyond the paper)",
     'max_iters': 'training length; schedulers ending at the old length end at the new one',
     'depth_supervision': 'None, or a DenseDepthHead config (e.g. dict(loss_weight=1.0)): '
                          'train with the current LiDAR scan as a dense depth target of the '
@@ -163,6 +165,10 @@ def _apply_traversals(cfg):
             _require(found, 'sync_depth', 'AsyncDepthRenderer', 'train / test')
         for t in found:
             t['sync'] = bool(cfg.sync_depth)
+    if cfg.get('past_depth_reduce') is not None:
+        found = find_transforms(cfg, 'AsyncDepthRenderer')
+        for t in _require(found, 'past_depth_reduce', 'AsyncDepthRenderer', 'train / test'):
+            t['reduce'] = str(cfg.past_depth_reduce)
 
 
 def _apply_model(cfg):

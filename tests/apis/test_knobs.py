@@ -142,6 +142,11 @@ def test_noise_and_sync_depth():
     cfg = load(ASYNCDEPTH, 'sync_depth=True')
     for loader in ('train_dataloader', 'test_dataloader'):
         assert transforms(cfg, loader, 'AsyncDepthRenderer')[0].sync is True
+    cfg = load(ASYNCDEPTH, 'past_depth_reduce=nearest')
+    for loader in ('train_dataloader', 'test_dataloader'):
+        assert transforms(cfg, loader, 'AsyncDepthRenderer')[0].reduce == 'nearest'
+    with pytest.raises(KeyError, match='AsyncDepthRenderer'):
+        load(BASELINE, 'past_depth_reduce=nearest')
     # the baseline has no depth branch: noise there is an error, not a silent no-op
     with pytest.raises(KeyError, match='PastTraversalNoise'):
         load(BASELINE, 'past_noise.sigma_t=0.2')

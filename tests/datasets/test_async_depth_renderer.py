@@ -36,6 +36,20 @@ def filled_box(depth):
     return u.min(), u.max(), v.min(), v.max()
 
 
+def test_where_two_walls_share_pixels_the_rule_picks_the_far_or_the_near_one():
+    near, far = wall(x=10.0, half=0.5, n=41), wall(x=20.0, half=1.0, n=81)
+    results = dict(past_points=[np.concatenate([far, near])], past_mask=np.array([True]),
+                   lidar2cam=LIDAR2CAM, cam2img=K, img_shape=(48, 64))
+    maps = {rule: TRANSFORMS.build(dict(type='AsyncDepthRenderer', reduce=rule))(
+        dict(results))['past_depth'][0] for rule in ('farthest', 'nearest')}
+    centre = (24, 32)                               # both walls cover the image centre
+    assert maps['farthest'][centre].item() == 20.0   # the paper's rule: the background
+    assert maps['nearest'][centre].item() == 10.0    # what the camera sees
+    assert torch.equal(maps['farthest'] > 0, maps['nearest'] > 0)
+    with pytest.raises(ValueError, match='reduce must be one of'):
+        TRANSFORMS.build(dict(type='AsyncDepthRenderer', reduce='mean'))
+
+
 def test_known_wall_lands_where_the_camera_sees_it():
     out = render()
     d = out['past_depth']

@@ -14,7 +14,7 @@ import torch
 from mmcv.transforms import BaseTransform
 from mmdet3d.registry import TRANSFORMS
 
-from ...ops import render_depth
+from ...ops import REDUCTIONS, render_depth
 from ...structures import as_matrix4, compose_lidar2img, image_aug_matrix, multiview_lidar2img
 from ..lidar_io import load_lidar_bin
 
@@ -41,8 +41,8 @@ class AsyncDepthRenderer(BaseTransform):
     """Render one depth map per traversal and camera: monocular samples (FCOS3D pipelines)
     and multi-view ones (Lift-Splat pipelines).
 
-    Put it after every image and 3D augmentation. Rule: max depth per pixel, -1 where
-    empty (``ops.render_depth``).
+    Put it after every image and 3D augmentation. Rule: max depth per pixel (``reduce``),
+    -1 where empty (``ops.render_depth``).
 
     - Monocular samples (``lidar2cam`` one (4, 4)): the projection is ``image_aug @
       ori_cam2img @ lidar2cam``: the intrinsics before augmentation (``ori_cam2img``,
@@ -73,10 +73,18 @@ class AsyncDepthRenderer(BaseTransform):
     Args:
         sync (bool): Render the CURRENT LiDAR scan as a single traversal instead (the
             paper's SyncDepth oracle). Defaults to False.
+        reduce (str): The point kept where several share a pixel: 'farthest' (the
+            paper's rule, favouring the background) or 'nearest' (beyond the paper: a car
+            parked in every past drive then shows itself instead of what stands behind
+            it; docs/results.md section 14). Defaults to 'farthest'.
     """
 
-    def __init__(self, sync: bool = False):
+    def __init__(self, sync: bool = False, reduce: str = 'farthest'):
+        if reduce not in REDUCTIONS:
+            raise ValueError(f'AsyncDepthRenderer: reduce must be one of '
+                             f'{sorted(REDUCTIONS)}, got {reduce!r}')
         self.sync = sync
+        self.reduce = reduce
 
     def transform(self, results: dict) -> dict:
         h, w = results['img_shape'][:2]
@@ -88,7 +96,7 @@ class AsyncDepthRenderer(BaseTransform):
             clouds, mask = results['past_points'], np.asarray(results['past_mask'], bool)
         n = l2i.shape[0]
         maps = [render_depth(torch.from_numpy(np.ascontiguousarray(p, np.float32)), l2i,
-                             (h, w)) for p in clouds]                       # T x (N, H, W)
+                             (h, w), reduce=self.reduce) for p in clouds]   # T x (N, H, W)
         depth = torch.stack(maps, 1) if maps else torch.zeros(n, 0, h, w)  # (N, T, H, W)
         results['past_depth'] = depth if multi else depth[0]
         results['past_mask'] = torch.as_tensor(mask, dtype=torch.bool)
@@ -117,7 +125,7 @@ class AsyncDepthRenderer(BaseTransform):
         return multiview_lidar2img(results), True
 
     def __repr__(self):
-        return f'{self.__class__.__name__}(sync={self.sync})'
+        return f'{self.__class__.__name__}(sync={self.sync}, reduce={self.reduce!r})'
 
 
 @TRANSFORMS.register_module()
