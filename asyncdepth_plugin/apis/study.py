@@ -60,6 +60,7 @@ TRAIN_VARIANTS = {
     'compact': dict(depth_featurizer_type='compact'),
     'compact-lite': dict(depth_featurizer_type='compact_lite'),
     'compact-lite-s2d': dict(depth_featurizer_type='compact_lite_s2d'),
+    'nearest-maps': dict(past_depth_reduce='nearest'),
 }
 
 _PREPARED = dict(lyft='lyft-resplit', ithaca365='ithaca365')
