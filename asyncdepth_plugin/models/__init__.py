@@ -5,7 +5,6 @@ from .depth_supervision import (
                         DenseDepthHead,
                         DepthSupervisionMixin,
                         depth_supervised_detector,
-                        nearest_depth_per_cell,
 )
 from .detectors import (
                         AsyncDepthFCOSMono3D,
@@ -22,4 +21,4 @@ __all__ = ['DepthFeaturizer', 'DownsampleAverage', 'FusionConcat', 'pool_travers
            'AsyncDepthDataPreprocessor', 'AsyncDepthMixin', 'AsyncDepthFCOSMono3D',
            'asyncdepth_detector', 'LSSDetector', 'AsyncDepthLSSDetector', 'LSSViewTransform',
            'batch_lidar2img', 'DenseDepthHead', 'DepthSupervisionMixin',
-           'depth_supervised_detector', 'nearest_depth_per_cell']
+           'depth_supervised_detector']

@@ -15,39 +15,17 @@ in front wins); cells without a point are ignored. The loss is the L1 distance o
 depths, averaged over each level's valid cells, then over the levels.
 """
 import math
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence
 
 import torch
-import torch.nn.functional as F
 from mmdet3d.registry import MODELS
 from mmengine.model import BaseModule
 from torch import Tensor, nn
 
+from ..ops import nearest_depth_per_cell
 from .detectors import compose, register_mixin, registered_detector
 
-__all__ = ['DenseDepthHead', 'DepthSupervisionMixin', 'depth_supervised_detector',
-           'nearest_depth_per_cell']
-
-
-def nearest_depth_per_cell(depth: Tensor, level_hw: Tuple[int, int]) -> Tensor:
-    """The nearest valid depth of each cell of a (h, w) grid laid over the maps.
-
-    Args:
-        depth (Tensor): (B, Hp, Wp) depth maps, <= 0 where empty (-1 by the rule).
-        level_hw (tuple[int, int]): The grid (a feature level's size). A cell covers
-            ceil(Hp / h) x ceil(Wp / w) pixels from the top left, as a stride-s feature map
-            does; the last row / column of cells may extend past the map.
-
-    Returns:
-        Tensor: (B, h, w), the minimum depth > 0 of each cell, -1 where it has none.
-    """
-    h, w = level_hw
-    hp, wp = depth.shape[-2:]
-    sh, sw = math.ceil(hp / h), math.ceil(wp / w)
-    far = torch.where(depth > 0, depth, torch.full_like(depth, math.inf))
-    far = F.pad(far, (0, w * sw - wp, 0, h * sh - hp), value=math.inf)
-    nearest = -F.max_pool2d(-far[:, None], (sh, sw), stride=(sh, sw))[:, 0]
-    return torch.where(torch.isfinite(nearest), nearest, torch.full_like(nearest, -1.0))
+__all__ = ['DenseDepthHead', 'DepthSupervisionMixin', 'depth_supervised_detector']
 
 
 @MODELS.register_module()

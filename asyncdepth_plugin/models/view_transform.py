@@ -23,7 +23,7 @@ import torch.nn.functional as F
 from mmdet3d.registry import MODELS
 from mmengine.model import BaseModule
 
-from ..ops import bev_cell_index, bev_pool, render_depth
+from ..ops import bev_cell_index, bev_pool, nearest_depth_per_cell, render_depth
 
 __all__ = ['LSSViewTransform']
 
@@ -133,18 +133,19 @@ class LSSViewTransform(BaseModule):
     def depth_targets(self, points: Sequence[torch.Tensor], lidar2img: torch.Tensor,
                       feat_hw) -> torch.Tensor:
         """(B * N, h, w) depth of the NEAREST current LiDAR point per feature pixel, -1
-        where none (``render_depth(reduce='nearest')`` at feature resolution).
+        where none: the scan rendered with ``reduce='nearest'`` into the (h * s, w * s)
+        input, then ``nearest_depth_per_cell`` (s = ``feat_stride``).
 
         Args:
             points (Sequence[Tensor]): B clouds (P_b, >=3), augmented LiDAR frame.
             lidar2img (Tensor): (B, N, 4, 4) projections into the final images.
             feat_hw (tuple[int, int]): (h, w).
         """
-        scale = torch.diag(lidar2img.new_tensor([1.0 / self.feat_stride,
-                                                 1.0 / self.feat_stride, 1.0, 1.0]))
-        out = [render_depth(p[:, :3].to(lidar2img.dtype), scale @ m, feat_hw,
-                            reduce='nearest') for p, m in zip(points, lidar2img)]
-        return torch.cat(out, 0)
+        h, w = int(feat_hw[0]), int(feat_hw[1])
+        img_hw = (h * self.feat_stride, w * self.feat_stride)
+        out = [render_depth(p[:, :3].to(lidar2img.dtype), m, img_hw, reduce='nearest')
+               for p, m in zip(points, lidar2img)]
+        return nearest_depth_per_cell(torch.cat(out, 0), (h, w))
 
     def depth_loss(self, depth_probs: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         """Smooth-L1 between the expected depth and the target on valid pixels

@@ -10,7 +10,7 @@ and points outside ``0 <= u < W, 0 <= v < H`` are dropped, and so are non-finite
 When several points fall in one pixel the FARTHEST wins by default (``reduce='farthest'``:
 max depth, which favours the static background of past traversals, the paper's rule);
 ``reduce='nearest'`` keeps the nearest instead (min depth: what a camera sees of the
-current sweep, e.g. Lift-Splat depth supervision). Pixels without a point are -1. The
+current sweep, e.g. depth supervision). Pixels without a point are -1. The
 result does not depend on the order of the points (max and min are order-free), the
 inputs are never modified, and no device is named: the output lives where ``points``
 lives.
@@ -24,10 +24,20 @@ is conservative (with a relative margin), so the output is exactly that of proje
 every point; only the time depends on the order. Points that project outside the image
 land in a one-pixel border of the buffer, which is cut off at the end, so no per-point
 mask is compacted.
-"""
-import torch
 
-__all__ = ['render_depth', 'EMPTY_DEPTH', 'CHUNK', 'REDUCTIONS']
+Coarser grids (a stride-s feature map): ``nearest_depth_per_cell`` min-pools a map
+rendered with ``reduce='nearest'`` to the nearest depth of each cell, the one definition of
+a per-cell depth target (dense depth supervision, Lift-Splat's depth loss). A point at
+pixel ``(u, v)`` lands in cell ``(u // s, v // s)``.
+"""
+import math
+from typing import Tuple
+
+import torch
+import torch.nn.functional as F
+
+__all__ = ['render_depth', 'nearest_depth_per_cell', 'EMPTY_DEPTH', 'CHUNK',
+           'REDUCTIONS']
 
 EMPTY_DEPTH = -1.0
 CHUNK = 32                   # consecutive points per culling chunk (a power of two)
@@ -94,6 +104,31 @@ def render_depth(points, lidar2img, img_hw, min_depth=1e-5, chunk_size=CHUNK,
     if op == 'amin':
         out.masked_fill_(torch.isinf(out), EMPTY_DEPTH)
     return out
+
+
+def nearest_depth_per_cell(depth: torch.Tensor, grid_hw: Tuple[int, int]) -> torch.Tensor:
+    """The nearest valid depth of each cell of a (h, w) grid laid over the maps.
+
+    Args:
+        depth (Tensor): (B, Hp, Wp) depth maps, <= 0 where empty (``EMPTY_DEPTH``).
+        grid_hw (tuple[int, int]): The grid (a feature level's size). A cell covers
+            ceil(Hp / h) x ceil(Wp / w) pixels from the top left, as a stride-s feature map
+            does; the last row / column of cells may extend past the map.
+
+    Returns:
+        Tensor: (B, h, w), the minimum depth > 0 of each cell, ``EMPTY_DEPTH`` where it
+        has none.
+    """
+    h, w = int(grid_hw[0]), int(grid_hw[1])
+    if depth.dim() != 3 or h <= 0 or w <= 0:
+        raise ValueError(f'depth must be (B, Hp, Wp) and the grid positive, got '
+                         f'{tuple(depth.shape)} and {grid_hw}')
+    hp, wp = depth.shape[-2:]
+    sh, sw = math.ceil(hp / h), math.ceil(wp / w)
+    far = torch.where(depth > 0, depth, torch.full_like(depth, math.inf))
+    far = F.pad(far, (0, w * sw - wp, 0, h * sh - hp), value=math.inf)
+    nearest = -F.max_pool2d(-far[:, None], (sh, sw), stride=(sh, sw))[:, 0]
+    return torch.where(torch.isfinite(nearest), nearest, torch.full_like(nearest, EMPTY_DEPTH))
 
 
 def _frustum_planes(proj, img_hw, min_depth):

@@ -13,7 +13,8 @@ from mmengine.config import Config
 from mmengine.registry import init_default_scope
 
 from asyncdepth_plugin.apis import apply_knobs
-from asyncdepth_plugin.models import DenseDepthHead, nearest_depth_per_cell
+from asyncdepth_plugin.models import DenseDepthHead
+from asyncdepth_plugin.ops import nearest_depth_per_cell
 
 NAME = 'r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'
 BASELINE = osp.join(REPO, 'configs', 'fcos3d', 'fcos3d_' + NAME)

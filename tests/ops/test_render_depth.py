@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 import torch
 
-from asyncdepth_plugin.ops import render_depth
+from asyncdepth_plugin.ops import nearest_depth_per_cell, render_depth
 
 # a camera looking along LiDAR +x: camera x = -lidar y, camera y = -lidar z, z = lidar x
 LIDAR2CAM = torch.tensor([[0.0, -1.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0],
@@ -55,6 +55,22 @@ def test_nearest_point_wins_when_asked():
     assert (a == -1).sum() == 48 * 64 - 1                        # empty pixels stay -1
     with pytest.raises(ValueError, match='reduce'):
         render_depth(pts, (K @ LIDAR2CAM)[None], HW, reduce='mean')
+
+
+def test_per_cell_nearest_equals_rendering_at_the_cell_grid():
+    """A point at pixel (u, v) lands in cell (u // s, v // s): pooling the full-size map
+    gives what projecting straight into the coarse grid gives (s = 4: exact in float)."""
+    g = torch.Generator().manual_seed(3)
+    pts = torch.rand(3000, 3, generator=g) * torch.tensor([40.0, 16.0, 4.0]) \
+        + torch.tensor([1.0, -8.0, -2.0])
+    proj = (K @ LIDAR2CAM)[None]
+    pooled = nearest_depth_per_cell(render_depth(pts, proj, HW, reduce='nearest'), (12, 16))
+    coarse = torch.diag(torch.tensor([0.25, 0.25, 1.0, 1.0])) @ proj
+    direct = render_depth(pts, coarse, (12, 16), reduce='nearest')
+    assert (direct > 0).sum() > 100 and (direct == -1).any()
+    assert torch.equal(pooled, direct)
+    with pytest.raises(ValueError, match='grid'):
+        nearest_depth_per_cell(pooled, (0, 4))
 
 
 def test_behind_the_camera_and_outside_the_image_are_dropped():
