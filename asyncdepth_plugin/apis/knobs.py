@@ -167,7 +167,12 @@ def _apply_traversals(cfg):
             t['sync'] = bool(cfg.sync_depth)
     if cfg.get('past_depth_reduce') is not None:
         found = find_transforms(cfg, 'AsyncDepthRenderer')
-        for t in _require(found, 'past_depth_reduce', 'AsyncDepthRenderer', 'train / test'):
+        if cfg.past_depth_reduce not in ('farthest', 'nearest'):
+            raise ValueError(f"past_depth_reduce must be 'farthest' or 'nearest', got "
+                             f'{cfg.past_depth_reduce!r}')
+        if cfg.past_depth_reduce != 'farthest':      # the default: a no-op on a baseline
+            _require(found, 'past_depth_reduce', 'AsyncDepthRenderer', 'train / test')
+        for t in found:
             t['reduce'] = str(cfg.past_depth_reduce)
 
 

@@ -147,6 +147,11 @@ def test_noise_and_sync_depth():
         assert transforms(cfg, loader, 'AsyncDepthRenderer')[0].reduce == 'nearest'
     with pytest.raises(KeyError, match='AsyncDepthRenderer'):
         load(BASELINE, 'past_depth_reduce=nearest')
+    # the paper's rule is the default: asking for it on a baseline changes nothing
+    assert load(BASELINE, 'past_depth_reduce=farthest').train_dataloader == \
+        load(BASELINE).train_dataloader
+    with pytest.raises(ValueError, match='past_depth_reduce'):
+        load(ASYNCDEPTH, 'past_depth_reduce=mean')
     # the baseline has no depth branch: noise there is an error, not a silent no-op
     with pytest.raises(KeyError, match='PastTraversalNoise'):
         load(BASELINE, 'past_noise.sigma_t=0.2')
