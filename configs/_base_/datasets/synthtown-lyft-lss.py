@@ -67,7 +67,7 @@ dataset = dict(type=dataset_type, data_root=data_root, load_type='frame_based',
                metainfo=dict(classes=classes))
 train_dataloader = dict(
     batch_size=2, num_workers=1, persistent_workers=True,
-    sampler=dict(type='DefaultSampler', shuffle=True),
+    sampler=dict(type='ResumableSampler', shuffle=True),
     dataset=dict(**dataset, ann_file=train_ann_file, pipeline=train_pipeline,
                  test_mode=False))
 test_dataloader = dict(

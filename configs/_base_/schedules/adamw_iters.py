@@ -1,11 +1,14 @@
 # Iteration-based AdamW for training from random init on a CPU: linear warm-up, then
 # cosine decay to the end; checkpoints every 500 iterations (a killed run resumes with
-# --resume). The knob max_iters sets the length, and the cosine follows it.
+# --resume, by position: with the datasets' ResumableSampler nothing already trained on is
+# loaded again, apis/train_loop.py). The knob max_iters sets the length, and the cosine
+# follows it.
 # On the plugin's default runtime (mmdet3d's, the plugin imported, AsyncDepthRunner).
 _base_ = ['../default_runtime.py']
 
 max_iters = 3000
-train_cfg = dict(type='IterBasedTrainLoop', max_iters=max_iters, val_interval=max_iters)
+train_cfg = dict(type='ResumableIterBasedTrainLoop', max_iters=max_iters,
+                 val_interval=max_iters)
 val_cfg = dict(type='ValLoop')
 test_cfg = dict(type='TestLoop')
 optim_wrapper = dict(type='OptimWrapper',

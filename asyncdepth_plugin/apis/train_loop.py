@@ -1,0 +1,115 @@
+"""Resuming an iteration-based run without loading the data it already trained on.
+
+mmengine's ``IterBasedTrainLoop`` resumes at iteration k by drawing k batches from the
+data loader and throwing them away, so every skipped sample is loaded, its past
+traversals decoded and rendered: on SynthTown 6.5 min for 3500 iterations (4 samples
+each), on a real dataset hours. Here the position is computed instead:
+
+- ``ResumableSampler`` is mmengine's ``DefaultSampler`` (the same order for the same seed
+  and epoch) that can drop the first n indices of its next pass (:meth:`skip`);
+- ``ResumableIterBasedTrainLoop`` is mmengine's loop that, when it resumes at iteration k
+  with such a sampler, sets the epoch to ``k // B`` and skips ``(k % B) * batch_size``
+  indices (B batches per epoch), then starts the loader once. The batches that follow are
+  those of an uninterrupted run; the random augmentation of the data workers is drawn
+  afresh (so is mmengine's, whose workers restart on resume too).
+
+With another sampler the loop logs a warning and advances by loading, as mmengine does.
+"""
+import itertools
+import logging
+from typing import Iterator
+
+from mmdet3d.registry import DATA_SAMPLERS, LOOPS
+from mmengine.dataset import DefaultSampler
+from mmengine.logging import print_log
+from mmengine.runner import IterBasedTrainLoop
+from torch.utils.data import BatchSampler
+
+__all__ = ['ResumableSampler', 'ResumableIterBasedTrainLoop']
+
+
+@DATA_SAMPLERS.register_module()
+class ResumableSampler(DefaultSampler):
+    """``DefaultSampler`` whose next pass can start part-way (:meth:`skip`)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._skip = 0
+
+    def skip(self, num_indices: int) -> None:
+        """Drop the first ``num_indices`` indices of the next pass only."""
+        if num_indices < 0:
+            raise ValueError(f'cannot skip {num_indices} indices')
+        self._skip = int(num_indices)
+
+    def __iter__(self) -> Iterator[int]:
+        skip, self._skip = self._skip, 0
+        return itertools.islice(super().__iter__(), skip, None)
+
+
+class _AlreadyConsumed:
+    """Stands in for the loop's data iterator while mmengine's ``run`` advances it. At the
+    first draw (after the ``before_train_epoch`` hooks, which set the sampler's epoch) it
+    positions the real iterator; the first ``count`` draws return None (those batches
+    are skipped by position), then the loop gets its real iterator back."""
+
+    def __init__(self, loop: 'ResumableIterBasedTrainLoop', count: int) -> None:
+        self._loop, self._left = loop, count
+
+    def __iter__(self):
+        return self
+
+    def __next__(self):
+        if self._left <= 0:
+            raise RuntimeError('the resumed data iterator was drawn more often than the '
+                               'iterations it skipped')
+        if self._left == self._loop.iter:
+            self._loop._position(self._left)
+        self._left -= 1
+        if self._left == 0:
+            self._loop.dataloader_iterator = self._loop._real_iterator
+        return None
+
+
+@LOOPS.register_module()
+class ResumableIterBasedTrainLoop(IterBasedTrainLoop):
+    """``IterBasedTrainLoop`` that resumes by position (``ResumableSampler``), not by
+    loading the batches already trained on. Arguments as ``IterBasedTrainLoop``."""
+
+    def run(self) -> None:
+        if self._iter > 0 and self._can_skip(self._iter):
+            self._real_iterator = self.dataloader_iterator
+            self.dataloader_iterator = _AlreadyConsumed(self, self._iter)
+        return super().run()
+
+    def _can_skip(self, iters: int) -> bool:
+        """Whether the data can be positioned after ``iters`` batches (else mmengine
+        advances by loading, with a warning saying why)."""
+        loader, it = self.dataloader, self.dataloader_iterator
+        sampler = getattr(loader, 'sampler', None)
+        why = None
+        if not isinstance(sampler, ResumableSampler):
+            why = f'the sampler {type(sampler).__name__} is not a ResumableSampler'
+        elif type(loader.batch_sampler) is not BatchSampler:
+            why = f'the batch sampler {type(loader.batch_sampler).__name__} may reorder'
+        elif not (hasattr(it, '_epoch') and hasattr(it, '_iterator')):
+            why = f'the data iterator {type(it).__name__} is not mmengine\'s infinite one'
+        elif len(loader) == 0:
+            raise ValueError('the training data loader is empty')
+        if why is not None:
+            print_log(f'Resuming by loading the {iters} batches already trained on: {why}',
+                      logger='current', level=logging.WARNING)
+        return why is None
+
+    def _position(self, iters: int) -> None:
+        """Set the sampler's epoch and skip so that the next batch is batch ``iters`` of
+        an uninterrupted run, and restart the loader there."""
+        loader, it = self.dataloader, self._real_iterator
+        per_epoch = len(loader)
+        epoch, offset = divmod(iters, per_epoch)
+        loader.sampler.set_epoch(epoch)
+        loader.sampler.skip(offset * loader.batch_sampler.batch_size)
+        it._epoch = epoch
+        it._iterator = iter(loader)
+        print_log(f'Resuming at iteration {iters}: epoch {epoch}, batch {offset} of '
+                  f'{per_epoch}, by position (nothing loaded)', logger='current')
