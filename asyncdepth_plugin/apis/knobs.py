@@ -166,13 +166,12 @@ def _apply_traversals(cfg):
         for t in found:
             t['sync'] = bool(cfg.sync_depth)
     if cfg.get('past_depth_reduce') is not None:
-        found = find_transforms(cfg, 'AsyncDepthRenderer')
         if cfg.past_depth_reduce not in ('farthest', 'nearest'):
             raise ValueError(f"past_depth_reduce must be 'farthest' or 'nearest', got "
                              f'{cfg.past_depth_reduce!r}')
-        if cfg.past_depth_reduce != 'farthest':      # the default: a no-op on a baseline
-            _require(found, 'past_depth_reduce', 'AsyncDepthRenderer', 'train / test')
-        for t in found:
+        # like the depth-branch knobs of the model, a no-op on a config without the branch
+        # (a study applies its options to the baseline too)
+        for t in find_transforms(cfg, 'AsyncDepthRenderer'):
             t['reduce'] = str(cfg.past_depth_reduce)
 
 

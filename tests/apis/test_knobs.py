@@ -145,11 +145,11 @@ def test_noise_and_sync_depth():
     cfg = load(ASYNCDEPTH, 'past_depth_reduce=nearest')
     for loader in ('train_dataloader', 'test_dataloader'):
         assert transforms(cfg, loader, 'AsyncDepthRenderer')[0].reduce == 'nearest'
-    with pytest.raises(KeyError, match='AsyncDepthRenderer'):
-        load(BASELINE, 'past_depth_reduce=nearest')
-    # the paper's rule is the default: asking for it on a baseline changes nothing
-    assert load(BASELINE, 'past_depth_reduce=farthest').train_dataloader == \
-        load(BASELINE).train_dataloader
+    # as the model's depth-branch knobs: nothing to change on a baseline (study options)
+    for rule in ('farthest', 'nearest'):
+        cfg = load(BASELINE, f'past_depth_reduce={rule}')
+        assert cfg.train_dataloader == load(BASELINE).train_dataloader
+        assert cfg.test_dataloader == load(BASELINE).test_dataloader
     with pytest.raises(ValueError, match='past_depth_reduce'):
         load(ASYNCDEPTH, 'past_depth_reduce=mean')
     # the baseline has no depth branch: noise there is an error, not a silent no-op
