@@ -54,7 +54,7 @@ class _AlreadyConsumed:
     are skipped by position), then the loop gets its real iterator back."""
 
     def __init__(self, loop: 'ResumableIterBasedTrainLoop', count: int) -> None:
-        self._loop, self._left = loop, count
+        self._loop, self._left, self._positioned = loop, count, False
 
     def __iter__(self):
         return self
@@ -63,8 +63,9 @@ class _AlreadyConsumed:
         if self._left <= 0:
             raise RuntimeError('the resumed data iterator was drawn more often than the '
                                'iterations it skipped')
-        if self._left == self._loop.iter:
+        if not self._positioned:
             self._loop._position(self._left)
+            self._positioned = True
         self._left -= 1
         if self._left == 0:
             self._loop.dataloader_iterator = self._loop._real_iterator
