@@ -17,6 +17,8 @@ from typing import Iterator, List, Optional
 
 from mmengine.config import Config, ConfigDict
 
+from ..ops import REDUCTIONS
+
 __all__ = ['KNOBS', 'apply_knobs', 'iter_pipelines', 'find_transforms']
 
 KNOBS = {
@@ -166,8 +168,8 @@ def _apply_traversals(cfg):
         for t in found:
             t['sync'] = bool(cfg.sync_depth)
     if cfg.get('past_depth_reduce') is not None:
-        if cfg.past_depth_reduce not in ('farthest', 'nearest'):
-            raise ValueError(f"past_depth_reduce must be 'farthest' or 'nearest', got "
+        if cfg.past_depth_reduce not in REDUCTIONS:
+            raise ValueError(f'past_depth_reduce must be one of {sorted(REDUCTIONS)}, got '
                              f'{cfg.past_depth_reduce!r}')
         # like the depth-branch knobs of the model, a no-op on a config without the branch
         # (a study applies its options to the baseline too)

@@ -2,8 +2,8 @@
 
 mmengine's ``IterBasedTrainLoop`` resumes at iteration k by drawing k batches from the
 data loader and throwing them away, so every skipped sample is loaded, its past
-traversals decoded and rendered: on SynthTown 6.5 min for 3500 iterations (4 samples
-each), on a real dataset hours. Here the position is computed instead:
+traversals decoded and rendered (on SynthTown 17 s per 1000 iterations, docs/benchmarks.md;
+far more on a real dataset). Here the position is computed instead:
 
 - ``ResumableSampler`` is mmengine's ``DefaultSampler`` (the same order for the same seed
   and epoch) that can drop the first n indices of its next pass (:meth:`skip`);

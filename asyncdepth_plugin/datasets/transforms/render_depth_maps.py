@@ -41,8 +41,8 @@ class AsyncDepthRenderer(BaseTransform):
     """Render one depth map per traversal and camera: monocular samples (FCOS3D pipelines)
     and multi-view ones (Lift-Splat pipelines).
 
-    Put it after every image and 3D augmentation. Rule: max depth per pixel (``reduce``),
-    -1 where empty (``ops.render_depth``).
+    Put it after every image and 3D augmentation. Rule: the farthest point per pixel by
+    default (``reduce``), -1 where empty (``ops.render_depth``).
 
     - Monocular samples (``lidar2cam`` one (4, 4)): the projection is ``image_aug @
       ori_cam2img @ lidar2cam``: the intrinsics before augmentation (``ori_cam2img``,
