@@ -1,6 +1,6 @@
 """The SynthTown study, from nothing to docs-ready tables (resumable at any stage).
 
-    python tools/study.py --preset demo --format lyft --seed 0 --out DIR
+    python tools/study.py --preset demo --format lyft --seed 0 --out DIR [--drives N]
         [--detectors fcos3d lss] [--iters N] [--variants down-avg sync-depth ...]
         [--train-seed S] [--figures 3] [--eval-frame-stride K] [--no-ablation]
         [--cfg-options KNOB=VALUE ...]
@@ -23,6 +23,10 @@ def parse_args(argv=None):
     p.add_argument('--preset', default='demo', help='SynthTown preset: tiny, demo, bench')
     p.add_argument('--format', default='lyft', choices=['lyft', 'ithaca365'])
     p.add_argument('--seed', type=int, default=0, help='world seed')
+    p.add_argument('--drives', type=int,
+                   help="drives of every route (default: the preset's); the Ithaca365 layout "
+                        'holds out the latest quarter, so training samples have the rest '
+                        'minus one as past traversals')
     p.add_argument('--out', required=True, help='output folder')
     p.add_argument('--detectors', nargs='+', default=['fcos3d'], choices=sorted(DETECTOR_CONFIGS))
     p.add_argument('--iters', type=int, help='training iterations (default: the configs\')')
@@ -42,7 +46,8 @@ def parse_args(argv=None):
 
 def main(argv=None):
     a = parse_args(argv)
-    res = run_study(a.out, preset=a.preset, fmt=a.format, seed=a.seed, detectors=a.detectors,
+    res = run_study(a.out, preset=a.preset, fmt=a.format, seed=a.seed, drives=a.drives,
+                    detectors=a.detectors,
                     iters=a.iters, variants=a.variants, train_seed=a.train_seed,
                     max_eval_samples=a.max_eval_samples,
                     eval_frame_stride=a.eval_frame_stride,

@@ -26,7 +26,7 @@ from mmengine.logging import print_log
 
 from ..datasets.converters import create_ithaca365, create_lyft
 from ..evaluation.comparison import comparison_rows, format_comparison, gain_summary, load_metrics
-from ..synthetic import generate_dataset
+from ..synthetic import generate_dataset, get_preset
 from ..utils import atomic_write, dump_atomic
 from ..visualization import study_figures
 from .ablate import run_ablation
@@ -153,7 +153,8 @@ def _evaluate(name, cfg, ckpt, paths, stages, max_samples, frame_stride, progres
 
 
 def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
-              detectors: Sequence[str] = ('fcos3d', ), iters: Optional[int] = None,
+              drives: Optional[int] = None, detectors: Sequence[str] = ('fcos3d', ),
+              iters: Optional[int] = None,
               variants: Sequence[str] = (), train_seed: int = 0,
               max_eval_samples: Optional[int] = None, eval_frame_stride: int = 1,
               ablation_cells=None, options: Optional[dict] = None,
@@ -165,6 +166,10 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
         preset: SynthTown preset ('tiny', 'demo', 'study', 'bench').
         fmt: 'lyft' (held-out region) or 'ithaca365' (held-out dates).
         seed: World seed.
+        drives: Drives of every route, in place of the preset's ``traversals``. The
+            Ithaca365 layout holds out the latest quarter of them, so a training sample
+            has (drives - held out - 1) past traversals: 3 with the study preset's 5,
+            which caps what ``num_traversals=5`` and the N_max ablation can show.
         detectors: Keys of :data:`DETECTOR_CONFIGS`.
         iters: Training iterations (the knob ``max_iters``); default the configs'.
         variants: Keys of :data:`TRAIN_VARIANTS`, trained and evaluated as extra rows.
@@ -192,10 +197,15 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
     unknown = [v for v in variants if v not in TRAIN_VARIANTS]
     if unknown:
         raise KeyError(f'unknown variants {unknown}; known: {sorted(TRAIN_VARIANTS)}')
+    if drives is not None and (int(drives) != drives or drives < 2):
+        raise ValueError(f'drives must be an integer >= 2 (a place needs a past drive), '
+                         f'got {drives!r}')
     paths = study_paths(out, fmt)
     stages = _Stages(paths['markers'])
     options = dict(options or {})
     world = dict(preset=preset, format=fmt, seed=seed)
+    if drives is not None:          # only when given: older studies' markers still match
+        world['drives'] = int(drives)
     if stages.get('world') != world:
         if stages.get('world') is not None:
             raise ValueError(f'{out} holds a study of {stages.get("world")}, not {world}; '
@@ -203,8 +213,10 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
         # the generator resumes from WORLD.partial and renames it last: a WORLD folder is
         # complete
         if not (osp.isdir(paths['world']) and os.listdir(paths['world'])):
-            generate_dataset(paths['world'], preset=preset, fmt=fmt, seed=seed,
-                             workers=workers, progress=progress, preview=True)
+            drive_count = {} if drives is None else dict(traversals=int(drives))
+            generate_dataset(paths['world'], preset=get_preset(preset, **drive_count),
+                             fmt=fmt, seed=seed, workers=workers, progress=progress,
+                             preview=True)
         stages.done('world', world)
     if stages.get('data') is None:
         create = create_lyft if fmt == 'lyft' else create_ithaca365
@@ -250,7 +262,8 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
 def _write_results(out, world, iters, train_seed, options, rows_by_detector, gains,
                    ablations, figure_files):
     md = [f'# SynthTown study: preset {world["preset"]}, {world["format"]} layout, world '
-          f'seed {world["seed"]}', '',
+          f'seed {world["seed"]}'
+          + (f', {world["drives"]} drives a route' if 'drives' in world else ''), '',
           f'Training: {"config default" if iters is None else iters} iterations, seed '
           f'{train_seed}, the same schedule for every run. Evaluation: the held-out '
           f'{"region" if world["format"] == "lyft" else "dates"}, the paper\'s metric '

@@ -89,6 +89,11 @@ def test_study_end_to_end_and_resumes(tmp_path, monkeypatch):
     assert again == [cells[0][:-len('.json')]]
     with pytest.raises(ValueError, match='another --out'):
         study.run_study(out, **dict(kw, seed=1))
+    with pytest.raises(ValueError, match='another --out'):    # another drive count
+        study.run_study(out, **dict(kw, drives=3))
+    with pytest.raises(ValueError, match='drives must be'):
+        study.run_study(str(tmp_path / 'other'), **dict(kw, drives=1))
+    assert not osp.exists(tmp_path / 'other')
 
     # tools/visualize.py on the study's checkpoints: Figure 1 and Figure S1
     base_cfg = ASYNCDEPTH.replace('asyncdepth/fcos3d-asyncdepth_', 'fcos3d/fcos3d_')

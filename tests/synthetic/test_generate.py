@@ -2,6 +2,7 @@
 import hashlib
 import os
 import os.path as osp
+import pickle
 
 import pytest
 from conftest import run_python
@@ -90,3 +91,25 @@ def test_interrupted_generation_resumes_to_the_same_dataset(tmp_path, monkeypatc
     summary = generate_dataset(out, MICRO, 'lyft', seed=1, progress=False)
     assert summary['scenes'] == 4 and not osp.exists(out + '.partial')
     assert tree_hashes(summary['root']) == ref
+
+
+def test_drives_sets_how_many_past_traversals_a_training_sample_has(tmp_path):
+    """--drives replaces the preset's drive count; the Ithaca365 layout holds out the latest
+    quarter of the drives, so with 8 a training sample has 5 past drives (the 5 slots of
+    num_traversals all filled) and a test sample up to 7."""
+    from asyncdepth_plugin.datasets.converters import create_ithaca365
+    proc = run_python(['tools/make_synthetic.py', '--preset', 'tiny', '--format', 'ithaca365',
+                       '--drives', '1', '--out', str(tmp_path / 'bad')], timeout=60,
+                      check=False)
+    assert proc.returncode == 2 and '--drives' in proc.stderr
+    assert not (tmp_path / 'bad').exists()
+    out = str(tmp_path / 'world')
+    run_python(['tools/make_synthetic.py', '--preset', 'tiny', '--format', 'ithaca365',
+                '--drives', '8', '--no-progress', '--out', out], timeout=600)
+    create_ithaca365(out, str(tmp_path / 'prepared'), progress=False)
+    counts = {}
+    for split in ('train', 'test'):
+        infos = pickle.load(open(tmp_path / 'prepared' / f'ithaca365_infos_{split}.pkl', 'rb'))
+        counts[split] = [len(f['past_traversals']) for f in infos['data_list']]
+        assert len({f['scene'] for f in infos['data_list']}) == (6 if split == 'train' else 2)
+    assert max(counts['train']) == 5 and max(counts['test']) == 7
