@@ -31,10 +31,9 @@ def main(argv=None):
     if args.drives is not None and args.drives < 2:
         parser.error(f'--drives must be >= 2 (a place needs a past drive), got {args.drives}')
     try:
-        preset = get_preset(args.preset, **({} if args.drives is None
-                                            else dict(traversals=args.drives)))
-        summary = generate_dataset(args.out, preset=preset, fmt=args.format,
-                                   seed=args.seed, overwrite=args.overwrite,
+        overrides = {} if args.drives is None else dict(traversals=args.drives)
+        summary = generate_dataset(args.out, preset=get_preset(args.preset, **overrides),
+                                   fmt=args.format, seed=args.seed, overwrite=args.overwrite,
                                    workers=args.workers, region_cut_y=args.region_cut_y,
                                    progress=not args.no_progress, preview=args.preview)
     except (FileExistsError, PermissionError, ValueError, KeyError) as e:

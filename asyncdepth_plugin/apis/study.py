@@ -153,12 +153,12 @@ def _evaluate(name, cfg, ckpt, paths, stages, max_samples, frame_stride, progres
 
 
 def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
-              drives: Optional[int] = None, detectors: Sequence[str] = ('fcos3d', ),
-              iters: Optional[int] = None,
+              detectors: Sequence[str] = ('fcos3d', ), iters: Optional[int] = None,
               variants: Sequence[str] = (), train_seed: int = 0,
               max_eval_samples: Optional[int] = None, eval_frame_stride: int = 1,
               ablation_cells=None, options: Optional[dict] = None,
-              figures: int = 3, workers: int = 2, progress: bool = True) -> dict:
+              figures: int = 3, workers: int = 2, progress: bool = True,
+              drives: Optional[int] = None) -> dict:
     """Run (or continue) the study; returns what it wrote.
 
     Args:
@@ -166,10 +166,6 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
         preset: SynthTown preset ('tiny', 'demo', 'study', 'bench').
         fmt: 'lyft' (held-out region) or 'ithaca365' (held-out dates).
         seed: World seed.
-        drives: Drives of every route, in place of the preset's ``traversals``. The
-            Ithaca365 layout holds out the latest quarter of them, so a training sample
-            has (drives - held out - 1) past traversals: 3 with the study preset's 5,
-            which caps what ``num_traversals=5`` and the N_max ablation can show.
         detectors: Keys of :data:`DETECTOR_CONFIGS`.
         iters: Training iterations (the knob ``max_iters``); default the configs'.
         variants: Keys of :data:`TRAIN_VARIANTS`, trained and evaluated as extra rows.
@@ -185,6 +181,10 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
             detectors only, ``FIGURE_DETECTORS``).
         workers: Worker processes of the world generation.
         progress: Progress bars.
+        drives: Drives of every route, in place of the preset's ``traversals``. The
+            Ithaca365 layout holds out the latest quarter of them, so a training sample
+            has (drives - held out - 1) past traversals: 3 with the study preset's 5,
+            which caps what ``num_traversals=5`` and the N_max ablation can show.
 
     Returns:
         dict: ``results`` (markdown path), ``json``, ``rows``, ``ablation``, ``figures``.
@@ -204,8 +204,9 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
     stages = _Stages(paths['markers'])
     options = dict(options or {})
     world = dict(preset=preset, format=fmt, seed=seed)
+    overrides = {}
     if drives is not None:          # only when given: older studies' markers still match
-        world['drives'] = int(drives)
+        world['drives'] = overrides['traversals'] = int(drives)
     if stages.get('world') != world:
         if stages.get('world') is not None:
             raise ValueError(f'{out} holds a study of {stages.get("world")}, not {world}; '
@@ -213,8 +214,7 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
         # the generator resumes from WORLD.partial and renames it last: a WORLD folder is
         # complete
         if not (osp.isdir(paths['world']) and os.listdir(paths['world'])):
-            drive_count = {} if drives is None else dict(traversals=int(drives))
-            generate_dataset(paths['world'], preset=get_preset(preset, **drive_count),
+            generate_dataset(paths['world'], preset=get_preset(preset, **overrides),
                              fmt=fmt, seed=seed, workers=workers, progress=progress,
                              preview=True)
         stages.done('world', world)
