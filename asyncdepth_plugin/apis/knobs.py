@@ -26,6 +26,9 @@ KNOBS = {
     'raw_prefix': 'folder of the raw dataset below data_root (images and LiDAR files)',
     'train_ann_file': 'info file of the training dataset (relative to data_root)',
     'test_ann_file': 'info file of the val / test datasets (relative to data_root)',
+    'min_train_lidar_pts': 'training targets with fewer LiDAR points in their keyframe scan '
+                           'are dropped (the training datasets\' min_lidar_pts; 0: all, '
+                           'mmdet3d\'s rule; 1: those the evaluation counts)',
     'classes': 'the detected and evaluated classes (a subset of the info files\'); the '
                'head\'s num_classes follows',
     'num_traversals': 'past traversals at training (LoadPastTraversals; 0 = none, masked); '
@@ -52,6 +55,7 @@ KNOBS = {
 }
 
 _TRAIN_LOADERS = ('train_dataloader', )
+_POINT_FILTERING_DATASETS = ('PastTraversalDataset', 'LyftResplitDataset', 'Ithaca365Dataset')
 _TEST_LOADERS = ('val_dataloader', 'test_dataloader')
 _EVALUATORS = {'val_dataloader': 'val_evaluator', 'test_dataloader': 'test_evaluator'}
 
@@ -128,6 +132,12 @@ def _apply_data(cfg):
                 ds['ann_file'] = cfg[key]
             if cfg.get('classes') is not None:
                 ds.setdefault('metainfo', {})['classes'] = tuple(cfg.classes)
+            if name in _TRAIN_LOADERS and cfg.get('min_train_lidar_pts') is not None:
+                if str(ds.get('type')).split('.')[-1] not in _POINT_FILTERING_DATASETS:
+                    raise KeyError(f'knob min_train_lidar_pts: the training dataset '
+                                   f'{ds.get("type")!r} has no min_lidar_pts (one of '
+                                   f'{sorted(_POINT_FILTERING_DATASETS)} has)')
+                ds['min_lidar_pts'] = int(cfg.min_train_lidar_pts)
     for loader, ev_name in _EVALUATORS.items():
         ev, ds = cfg.get(ev_name), next(iter(_leaf_datasets(cfg.get(loader))), None)
         if not isinstance(ev, dict) or ev.get('type') != 'AsyncDepthDetMetric' or ds is None:

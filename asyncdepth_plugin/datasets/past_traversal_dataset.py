@@ -11,9 +11,16 @@ path of the traversal store, so a transform (LoadPastTraversals) can load the po
 
 In test mode a sample is never replaced by another one (mmengine's BaseDataset raises
 instead of refetching; ``filter_empty_gt`` only acts in training).
+
+``min_lidar_pts`` drops training targets that the keyframe's LiDAR scan has fewer points
+in (mmdet3d's ``use_valid_flag`` idea, for both load types): LiDAR-labelled datasets seldom
+annotate an object no LiDAR point fell on, SynthTown annotates every object in range, even
+one hidden behind another car, and the evaluation does not count those (nuScenes'
+``filter_eval_boxes``).
 """
 import copy
 import os.path as osp
+from typing import Optional
 
 import numpy as np
 from mmdet3d.datasets import Det3DDataset
@@ -33,14 +40,22 @@ class PastTraversalDataset(Det3DDataset):
         load_type (str): 'frame_based' or 'mv_image_based'. Defaults to 'frame_based'.
         traversal_store (str, optional): Folder of the traversal store; defaults to the
             info file's ``metainfo.store_dir`` next to the info file.
+        min_lidar_pts (int): In training, instances (``cam_instances`` in
+            ``mv_image_based`` mode) with fewer ``num_lidar_pts`` are dropped; unknown
+            counts (-1) are kept, as the evaluation keeps them. Defaults to 0: every
+            instance, as mmdet3d's datasets.
         **kwargs: Det3DDataset arguments (``data_root`` = the raw dataset root, where the
             sensor file names of the infos are relative to).
     """
 
-    def __init__(self, load_type='frame_based', traversal_store=None, **kwargs):
+    def __init__(self, load_type: str = 'frame_based', traversal_store: Optional[str] = None,
+                 min_lidar_pts: int = 0, **kwargs) -> None:
         if load_type not in ('frame_based', 'mv_image_based'):
             raise ValueError(f"load_type must be 'frame_based' or 'mv_image_based', got "
                              f'{load_type!r}')
+        if int(min_lidar_pts) != min_lidar_pts or min_lidar_pts < 0:
+            raise ValueError(f'min_lidar_pts must be an integer >= 0, got {min_lidar_pts!r}')
+        self.min_lidar_pts = int(min_lidar_pts)
         mono = [t.get('type') for t in kwargs.get('pipeline') or []
                 if isinstance(t, dict) and t.get('type') in _MONO_LOADERS]
         if load_type == 'frame_based' and mono:
@@ -77,13 +92,15 @@ class PastTraversalDataset(Det3DDataset):
         info['lidar2global'] = (np.asarray(info['ego2global']) @
                                 np.asarray(info['lidar_points']['lidar2ego'])).tolist()
         if self.load_type == 'frame_based':
+            info['instances'] = self._seen(info.get('instances', []), info)
             return super().parse_data_info(info)
         out = []
         cams = dict(info['images'])
         for cam, img in cams.items():
             cam_info = copy.copy(info)
             cam_info['images'] = {cam: copy.copy(img)}
-            cam_info['instances'] = info.get('cam_instances', {}).get(cam, [])
+            cam_info['instances'] = self._seen(info.get('cam_instances', {}).get(cam, []),
+                                               info)
             cam_info['cam_name'] = cam
             cam_info['frame_sample_idx'] = info['sample_idx']
             base = super().parse_data_info(cam_info)
@@ -94,6 +111,18 @@ class PastTraversalDataset(Det3DDataset):
             base['ori_cam2img'] = np.array(img['cam2img'], dtype=np.float64)
             out.append(base)
         return out
+
+    def _seen(self, instances, info):
+        """The instances kept as training targets (all in test mode or at 0)."""
+        if self.test_mode or self.min_lidar_pts == 0:
+            return instances
+        if any('num_lidar_pts' not in i for i in instances):
+            raise ValueError(f'{self.ann_file}: sample {info.get("token")!r} has instances '
+                             'without num_lidar_pts (an info file from before cam_instances '
+                             'carried it); make it again with tools/create_data.py, or set '
+                             'min_lidar_pts=0')
+        return [i for i in instances
+                if i['num_lidar_pts'] >= self.min_lidar_pts or i['num_lidar_pts'] < 0]
 
     def get_data_info(self, idx):
         """The sample; in ``mv_image_based`` mode ``sample_idx`` is the frame's (mmengine

@@ -192,3 +192,15 @@ def test_runner_applies_knobs_before_building(lyft_data_root, tmp_path):
     dumped = Config.fromfile(osp.join(runner.work_dir, osp.basename(ASYNCDEPTH)))
     assert dumped.train_dataloader.dataset.pipeline[2].num_traversals == 3
     assert dumped.train_dataloader.dataset.data_root == lyft_data_root
+
+
+def test_min_train_lidar_pts_reaches_the_training_dataset_only():
+    cfg = load(ASYNCDEPTH, 'min_train_lidar_pts=1')
+    assert cfg.train_dataloader.dataset.min_lidar_pts == 1
+    assert 'min_lidar_pts' not in cfg.test_dataloader.dataset
+    assert 'min_lidar_pts' not in load(ASYNCDEPTH).train_dataloader.dataset
+    cfg = Config.fromfile(BASELINE)
+    cfg.train_dataloader.dataset.type = 'NuScenesDataset'       # has no such argument
+    cfg.min_train_lidar_pts = 1
+    with pytest.raises(KeyError, match='NuScenesDataset'):
+        apply_knobs(cfg)

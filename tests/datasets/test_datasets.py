@@ -80,3 +80,82 @@ def test_bad_load_type_is_refused(prepared_lyft):
     raw, out, _ = prepared_lyft
     with pytest.raises(ValueError, match='load_type'):
         build('LyftResplitDataset', raw, out, 'test', 'per_camera')
+
+
+def test_cam_instances_carry_their_frame_instance_lidar_point_count(prepared_ithaca):
+    raw, out, _ = prepared_ithaca
+    checked, counts = 0, set()
+    for frame in mmengine.load(osp.join(out, 'ithaca365_infos_train.pkl'))['data_list']:
+        bottoms = np.array([i['bbox_3d'][:3] for i in frame['instances']]).reshape(-1, 3)
+        for cam, insts in frame['cam_instances'].items():
+            cam2lidar = np.linalg.inv(np.asarray(frame['images'][cam]['lidar2cam']))
+            for inst in insts:
+                b = cam2lidar[:3, :3] @ np.asarray(inst['bbox_3d'][:3]) + cam2lidar[:3, 3]
+                j = int(np.argmin(np.linalg.norm(bottoms - b, axis=1)))
+                assert np.linalg.norm(bottoms[j] - b) < 1e-3      # the same object
+                assert inst['num_lidar_pts'] == frame['instances'][j]['num_lidar_pts']
+                checked += 1
+                counts.add(inst['num_lidar_pts'])
+    assert checked > 20 and len(counts) > 5
+
+
+def _infos_with_counts(out, tmp_path, counts):
+    """The Ithaca365 training infos with the first cam0 instances of a frame (and its first
+    frame instances) given these point counts and the others 100, written to tmp_path."""
+    infos = mmengine.load(osp.join(out, 'ithaca365_infos_train.pkl'))
+    frame = next(f for f in infos['data_list'] if len(f['cam_instances']['cam0']) >= 3)
+    for key in ('cam_instances', 'instances'):
+        insts = frame[key]['cam0'] if key == 'cam_instances' else frame[key]
+        for i, inst in enumerate(insts):
+            inst['num_lidar_pts'] = counts[i] if i < len(counts) else 100
+    path = str(tmp_path / 'infos.pkl')
+    mmengine.dump(infos, path)
+    return path, frame
+
+
+@pytest.mark.parametrize('load_type', ['mv_image_based', 'frame_based'])
+def test_min_lidar_pts_drops_the_training_targets_no_lidar_point_fell_on(
+        load_type, prepared_ithaca, tmp_path):
+    raw, out, _ = prepared_ithaca
+    path, frame = _infos_with_counts(out, tmp_path, [0, -1, 3])
+    key = 'cam_instances' if load_type == 'mv_image_based' else 'instances'
+    insts = frame[key]['cam0'] if key == 'cam_instances' else frame[key]
+
+    def targets(min_pts, test_mode=False):
+        ds = DATASETS.build(dict(type='Ithaca365Dataset', data_root=raw, ann_file=path,
+                                 load_type=load_type, test_mode=test_mode, pipeline=[],
+                                 filter_empty_gt=False, min_lidar_pts=min_pts,
+                                 traversal_store=osp.join(out, 'traversal_store')))
+        i = next(i for i in range(len(ds)) if ds.get_data_info(i)['token'] == frame['token']
+                 and ds.get_data_info(i).get('cam_name', 'cam0') == 'cam0')
+        s = ds.get_data_info(i)
+        return s['eval_ann_info' if test_mode else 'ann_info']['gt_bboxes_3d'].tensor.numpy()
+
+    def bottoms(rows):
+        return [np.asarray(r['bbox_3d'][:3]) for r in rows if r['bbox_label_3d'] >= 0]
+
+    every = targets(0)
+    assert len(every) == len(bottoms(insts))
+    kept = targets(2)                       # 0 dropped, -1 (unknown) and 3 kept
+    want = bottoms([r for r in insts if r['num_lidar_pts'] >= 2 or r['num_lidar_pts'] < 0])
+    assert len(kept) == len(every) - 1 == len(want)
+    np.testing.assert_allclose(kept[:, :3], np.stack(want), atol=1e-5)
+    assert len(targets(2, test_mode=True)) == len(every)      # the test split is untouched
+
+
+def test_min_lidar_pts_refuses_old_infos_and_bad_values(prepared_ithaca, tmp_path):
+    raw, out, _ = prepared_ithaca
+    infos = mmengine.load(osp.join(out, 'ithaca365_infos_train.pkl'))
+    frame = next(f for f in infos['data_list'] if f['cam_instances']['cam0'])
+    for inst in frame['cam_instances']['cam0']:
+        del inst['num_lidar_pts']                   # as written before they carried it
+    path = str(tmp_path / 'old.pkl')
+    mmengine.dump(infos, path)
+    cfg = dict(type='Ithaca365Dataset', data_root=raw, ann_file=path,
+               load_type='mv_image_based', test_mode=False, pipeline=[],
+               filter_empty_gt=False, traversal_store=osp.join(out, 'traversal_store'))
+    with pytest.raises(ValueError, match=rf"old.pkl: sample '{frame['token']}'.*create_data"):
+        DATASETS.build(dict(cfg, min_lidar_pts=1))
+    assert len(DATASETS.build(dict(cfg, min_lidar_pts=0))) > 0    # the default reads them
+    with pytest.raises(ValueError, match='min_lidar_pts'):
+        DATASETS.build(dict(cfg, min_lidar_pts=-1))

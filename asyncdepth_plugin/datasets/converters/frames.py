@@ -77,8 +77,9 @@ def global_boxes_of(db, sample):
             np.array(axes, dtype=np.float64).reshape(-1, 3))
 
 
-def _cam_instances(boxes_lidar, labels, lidar2cam, cam2img, hw):
-    """Per-camera annotations for monocular detectors (boxes in the camera frame)."""
+def _cam_instances(boxes_lidar, labels, num_pts, lidar2cam, cam2img, hw):
+    """Per-camera annotations for monocular detectors (boxes in the camera frame), each
+    with its frame instance's ``num_lidar_pts``."""
     if len(boxes_lidar) == 0:
         return []
     cam = lidar_boxes_to_camera(boxes_lidar, lidar2cam)
@@ -98,7 +99,8 @@ def _cam_instances(boxes_lidar, labels, lidar2cam, cam2img, hw):
         out.append(dict(bbox=[float(x0), float(y0), float(x1), float(y1)],
                         bbox_label=int(labels[i]), bbox_3d=cam.tensor[i].tolist(),
                         bbox_label_3d=int(labels[i]), center_2d=[float(c2d[0]), float(c2d[1])],
-                        depth=depth, attr_label=0, velocity=[0.0, 0.0]))
+                        depth=depth, attr_label=0, velocity=[0.0, 0.0],
+                        num_lidar_pts=int(num_pts[i])))
     return out
 
 
@@ -172,5 +174,6 @@ def frame_info(db, sample, cams, data_root, classes, num_pts_feats, on_truncated
                                    height=hw[0], width=hw[1], sample_data_token=sd['token'])
         keep = [i for i, lab in enumerate(labels) if lab >= 0]
         info['cam_instances'][cam] = _cam_instances(
-            boxes_l[keep], [labels[i] for i in keep], lidar2cam, cam2img, hw)
+            boxes_l[keep], [labels[i] for i in keep], [npts[i] for i in keep], lidar2cam,
+            cam2img, hw)
     return info
