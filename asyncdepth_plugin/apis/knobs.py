@@ -55,7 +55,6 @@ KNOBS = {
 }
 
 _TRAIN_LOADERS = ('train_dataloader', )
-_POINT_FILTERING_DATASETS = ('PastTraversalDataset', 'LyftResplitDataset', 'Ithaca365Dataset')
 _TEST_LOADERS = ('val_dataloader', 'test_dataloader')
 _EVALUATORS = {'val_dataloader': 'val_evaluator', 'test_dataloader': 'test_evaluator'}
 
@@ -120,6 +119,15 @@ def _leaf_datasets(loader):
     return [ds for ds in _datasets(loader or {}) if 'ann_file' in ds]
 
 
+def _is_past_traversal_dataset(type_) -> bool:
+    """Whether a dataset config's ``type`` (name or class) is a PastTraversalDataset."""
+    from mmdet3d.registry import DATASETS
+
+    from ..datasets import PastTraversalDataset
+    cls = type_ if isinstance(type_, type) else DATASETS.get(str(type_))
+    return cls is not None and issubclass(cls, PastTraversalDataset)
+
+
 def _apply_data(cfg):
     for name in _TRAIN_LOADERS + _TEST_LOADERS:
         for ds in _leaf_datasets(cfg.get(name)):
@@ -133,10 +141,10 @@ def _apply_data(cfg):
             if cfg.get('classes') is not None:
                 ds.setdefault('metainfo', {})['classes'] = tuple(cfg.classes)
             if name in _TRAIN_LOADERS and cfg.get('min_train_lidar_pts') is not None:
-                if str(ds.get('type')).split('.')[-1] not in _POINT_FILTERING_DATASETS:
+                if not _is_past_traversal_dataset(ds.get('type')):
                     raise KeyError(f'knob min_train_lidar_pts: the training dataset '
-                                   f'{ds.get("type")!r} has no min_lidar_pts (one of '
-                                   f'{sorted(_POINT_FILTERING_DATASETS)} has)')
+                                   f'{ds.get("type")!r} has no min_lidar_pts (a '
+                                   'PastTraversalDataset subclass has)')
                 ds['min_lidar_pts'] = int(cfg.min_train_lidar_pts)
     for loader, ev_name in _EVALUATORS.items():
         ev, ds = cfg.get(ev_name), next(iter(_leaf_datasets(cfg.get(loader))), None)

@@ -27,6 +27,8 @@ from mmdet3d.datasets import Det3DDataset
 from mmdet3d.registry import DATASETS
 from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
 
+from ..structures import enough_lidar_points
+
 __all__ = ['PastTraversalDataset', 'LyftResplitDataset', 'Ithaca365Dataset']
 
 # image loaders that read exactly one camera per sample
@@ -121,8 +123,9 @@ class PastTraversalDataset(Det3DDataset):
                              'without num_lidar_pts (an info file from before cam_instances '
                              'carried it); make it again with tools/create_data.py, or set '
                              'min_lidar_pts=0')
-        return [i for i in instances
-                if i['num_lidar_pts'] >= self.min_lidar_pts or i['num_lidar_pts'] < 0]
+        keep = enough_lidar_points([i['num_lidar_pts'] for i in instances],
+                                   self.min_lidar_pts)
+        return [i for i, k in zip(instances, keep) if k]
 
     def get_data_info(self, idx):
         """The sample; in ``mv_image_based`` mode ``sample_idx`` is the frame's (mmengine

@@ -21,6 +21,7 @@ from collections import OrderedDict
 import numpy as np
 from nuscenes.eval.detection.algo import calc_ap, calc_tp
 
+from ..structures import enough_lidar_points
 from .accumulate import accumulate_class
 
 __all__ = ['evaluate_detections', 'DEFAULT_RANGES', 'TP_METRICS']
@@ -38,7 +39,7 @@ def _class_arrays(frames, cls, lo, hi, is_gt, min_gt_points=1):
         dist = boxes.ego_dist()
         mask = (boxes.labels == cls) & (dist >= lo) & (dist < hi)
         if is_gt and boxes.num_pts is not None:
-            mask &= (boxes.num_pts >= min_gt_points) | (boxes.num_pts < 0)
+            mask &= enough_lidar_points(boxes.num_pts, min_gt_points)
         if not mask.any():
             continue
         frame_idx.append(np.full(int(mask.sum()), f, dtype=np.int64))

@@ -18,7 +18,7 @@ import numpy as np
 import torch
 from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes, LiDARInstance3DBoxes
 
-__all__ = ['transform_lidar_boxes', 'annotation_to_box', 'box_to_annotation',
+__all__ = ['enough_lidar_points', 'transform_lidar_boxes', 'annotation_to_box', 'box_to_annotation',
            'lidar_boxes_to_camera', 'camera_boxes_to_lidar']
 
 
@@ -105,3 +105,19 @@ def transform_lidar_boxes(boxes, src2dst, length_axes=None):
     heading = heading @ rt[:3, :3].T
     out[:, 6] = np.arctan2(heading[:, 1], heading[:, 0])
     return out
+
+
+def enough_lidar_points(num_pts, min_pts: int) -> np.ndarray:
+    """Which boxes count, by their LiDAR point count: ``num_pts >= min_pts``, and an unknown
+    count (negative) always counts. The one rule of the evaluation's ground truth (the
+    nuScenes devkit's ``filter_eval_boxes``) and of the datasets' ``min_lidar_pts``.
+
+    Args:
+        num_pts (array-like): (N,) point counts, -1 where unknown.
+        min_pts (int): The fewest points a box needs.
+
+    Returns:
+        np.ndarray: (N,) bool.
+    """
+    num_pts = np.asarray(num_pts, dtype=np.int64).reshape(-1)
+    return (num_pts >= min_pts) | (num_pts < 0)
