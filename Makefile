@@ -10,7 +10,7 @@ demo: env
 	$(PY) tools/demo.py
 
 lint: env
-	$(PY) -m ruff check asyncdepth_plugin tools tests configs setup.py
+	$(PY) -m ruff check asyncdepth_plugin projects tools tests configs setup.py
 
 test: env lint
 	$(PY) -m pytest tests

@@ -4,7 +4,7 @@ Importing this package registers every component in the mmdet3d registries (conf
 with ``custom_imports = dict(imports=['asyncdepth_plugin'])``) and applies the
 compatibility shims of :mod:`asyncdepth_plugin.compat`.
 """
-from . import apis  # noqa: F401  (registers RUNNERS)
+from . import engine  # noqa: F401  (registers RUNNERS, LOOPS, DATA_SAMPLERS)
 from . import compat
 from . import datasets  # noqa: F401  (registers DATASETS, TRANSFORMS)
 from . import evaluation  # noqa: F401  (registers METRICS)

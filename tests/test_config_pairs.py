@@ -7,7 +7,7 @@ import pytest
 from conftest import REPO
 from mmengine.config import Config
 
-from asyncdepth_plugin.apis import apply_knobs
+from asyncdepth_plugin.engine import apply_knobs
 
 ASYNCDEPTH_STEPS = {'LoadPastTraversals', 'PastTraversalNoise', 'AsyncDepthRenderer'}
 DEPTH_KEYS = {'past_depth', 'past_mask'}

@@ -7,13 +7,14 @@ Figures are for one CPU thread; docs/benchmarks.md records a run. The pipeline b
 needs a prepared SynthTown world (``--data-root``: the folder holding synthtown-lyft/
 and lyft-resplit/, e.g. work_dirs/demo/data after ``make demo``).
 """
+import _paths  # noqa: F401  (the repository root on sys.path: projects/)
 import argparse
 import os.path as osp
 import warnings
 
 warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
 
-from asyncdepth_plugin.benchmarks import (  # noqa: E402
+from projects.synthtown_study.synthtown_study.benchmarks import (  # noqa: E402
     bench_bev_pool,
     bench_featurizer,
     bench_lss,

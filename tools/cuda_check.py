@@ -7,6 +7,7 @@ AsyncDepth (next to the paper's 9.66 ms of AsyncDepth on a 70.78 ms model).
 Each figure is printed with the device that gave it; outputs are compared against the CPU
 in the same run. ``--device cpu`` runs the same checks on the CPU (to check the script).
 """
+import _paths  # noqa: F401  (the repository root on sys.path: projects/)
 import argparse
 import os.path as osp
 import time
@@ -38,7 +39,7 @@ def timed(fn, device, repeats):
 
 
 def check_render(device, repeats):
-    from asyncdepth_plugin.benchmarks import lyft_sized_sample, ring_cameras
+    from projects.synthtown_study.synthtown_study.benchmarks import lyft_sized_sample, ring_cameras
     from asyncdepth_plugin.ops import render_depth
     pts = torch.from_numpy(lyft_sized_sample())
     l2i = torch.from_numpy(ring_cameras())
@@ -68,7 +69,7 @@ def _model(config, device, without=False):
     from mmdet3d.registry import MODELS
     from mmengine.config import Config
 
-    from asyncdepth_plugin.apis import apply_knobs
+    from asyncdepth_plugin.engine import apply_knobs
     cfg = apply_knobs(Config.fromfile(config)).model
     if without:
         cfg.type = 'LSSDetector'
@@ -81,7 +82,7 @@ def _batch(hw, device, with_depth, batch=1, seed=0):
     from mmdet3d.structures import Det3DDataSample, LiDARInstance3DBoxes
     from mmengine.structures import InstanceData
 
-    from asyncdepth_plugin.benchmarks import ring_camera_calibration
+    from projects.synthtown_study.synthtown_study.benchmarks import ring_camera_calibration
     g = torch.Generator().manual_seed(seed)
     k, l2c = ring_camera_calibration(hw)
     samples = []

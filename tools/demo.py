@@ -16,7 +16,7 @@ import os.path as osp
 import time
 
 import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)
-from asyncdepth_plugin.apis.study import run_study, study_paths
+from projects.synthtown_study.synthtown_study.study import run_study, study_paths
 
 # CPU-sized: the 'study' world (the demo preset's small sensors, four routes per region:
 # on the one-route demo world both models learn the route by heart and the depth branch
@@ -42,7 +42,8 @@ def main(argv=None):
     a = parse_args(argv)
     start = time.time()
     kw = dict(DEMO, iters=a.iters)
-    res = run_study(a.work_dir, seed=a.seed, train_seed=a.train_seed, **kw)
+    res = run_study(a.work_dir, seed=a.seed, train_seed=a.train_seed,
+                    configs_dir=osp.join(_paths.REPO, 'configs'), **kw)
     paths = study_paths(a.work_dir, 'lyft')
     print(open(res['results']).read())
     print(f'demo finished in {(time.time() - start) / 60:.1f} min. Written:')

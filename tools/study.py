@@ -10,12 +10,14 @@ variant) with the same schedule and seed, evaluates them on the held-out split, 
 test-time ablations, draws Figure 1 / S1, and writes DIR/results.md and DIR/results.json.
 Run it again after a kill: finished stages are skipped, trainings resume.
 """
+import _paths  # noqa: F401  (the repository root on sys.path: projects/)
 import argparse
+import os.path as osp
 
 from mmengine.config import DictAction
 
 import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)
-from asyncdepth_plugin.apis.study import DETECTOR_CONFIGS, TRAIN_VARIANTS, run_study
+from projects.synthtown_study.synthtown_study.study import DETECTOR_CONFIGS, TRAIN_VARIANTS, run_study
 
 
 def parse_args(argv=None):
@@ -53,7 +55,7 @@ def main(argv=None):
                     eval_frame_stride=a.eval_frame_stride,
                     ablation_cells=[] if a.no_ablation else None, options=a.cfg_options,
                     figures=a.figures,
-                    workers=a.workers)
+                    workers=a.workers, configs_dir=osp.join(_paths.REPO, 'configs'))
     print(open(res['results']).read())
     print('written:')
     for path in [res['results'], res['json']] + list(res['ablation'].values()) + res['figures']:

@@ -14,8 +14,8 @@ import copy
 from mmengine.config import Config, DictAction
 
 import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)
-from asyncdepth_plugin.apis.evaluate import load_model
-from asyncdepth_plugin.apis.knobs import apply_knobs
+from asyncdepth_plugin.engine import load_model
+from asyncdepth_plugin.engine import apply_knobs
 from asyncdepth_plugin.visualization import draw_sample_figures
 
 

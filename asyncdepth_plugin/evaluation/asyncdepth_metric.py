@@ -45,7 +45,7 @@ class AsyncDepthDetMetric(BaseMetric):
     Args:
         ann_file (str, optional): Info file (mmdet3d v2 format) of the evaluated split.
             Leave it unset in configs run by ``AsyncDepthRunner``: it is then the test
-            dataset's own (``data_root`` + ``ann_file``; see ``apis/knobs.py``).
+            dataset's own (``data_root`` + ``ann_file``; see ``engine/knobs.py``).
         dist_ths (Sequence[float]): Matching thresholds. Defaults to (0.5, 1, 2, 4).
         dist_th_tp (float): Threshold of the TP errors. Defaults to 2.0.
         ranges (Sequence[tuple]): (name, lo, hi) buckets. Defaults to 0-30, 30-50, 0-50.

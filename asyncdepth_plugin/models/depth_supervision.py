@@ -123,7 +123,7 @@ class DepthSupervisionMixin:
             raise KeyError('depth supervision needs the depth_target input: add '
                            "RenderDepthTarget before PackAsyncDepthInputs (keys + "
                            "'depth_target') to the training pipeline, or set the knob "
-                           'depth_supervision (apis/knobs.py), which does both')
+                           'depth_supervision (engine/knobs.py), which does both')
         feats = self.extract_feat(batch_inputs_dict)
         losses = self.bbox_head.loss(feats, batch_data_samples)
         losses.update(self.depth_supervision.loss(feats, target))

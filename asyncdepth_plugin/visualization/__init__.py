@@ -4,8 +4,7 @@ from .figures import (
                       draw_detections,
                       draw_sample_figures,
                       prepare_sample,
-                      study_figures,
 )
 
-__all__ = ['draw_depth_overlay', 'draw_detections', 'draw_sample_figures', 'study_figures',
+__all__ = ['draw_depth_overlay', 'draw_detections', 'draw_sample_figures',
            'prepare_sample', 'build_test_dataset']

@@ -269,19 +269,3 @@ def draw_sample_figures(cfg: Config, models: Dict[str, Tuple[Config, torch.nn.Mo
                                      osp.join(out_dir, f'{name}_figS1_detections.png'),
                                      score_thr=score_thr, title=f'Detections ({what})'))
     return files
-
-
-def study_figures(base_cfg: Config, ad_cfg: Config, base_ckpt: str, ad_ckpt: str,
-                  out_dir: str, num: int = 3,
-                  indices: Optional[Sequence[int]] = None) -> List[str]:
-    """Figure 1 and Figure S1 for ``num`` test samples of a baseline / AsyncDepth pair.
-
-    Returns:
-        list[str]: The written PNGs.
-    """
-    from ..apis.evaluate import load_model
-    from ..apis.knobs import apply_knobs
-    base_cfg, ad_cfg = (apply_knobs(copy.deepcopy(c)) for c in (base_cfg, ad_cfg))
-    models = dict(baseline=(base_cfg, load_model(base_cfg, base_ckpt)),
-                  AsyncDepth=(ad_cfg, load_model(ad_cfg, ad_ckpt)))
-    return draw_sample_figures(ad_cfg, models, out_dir, indices=indices, num=num)

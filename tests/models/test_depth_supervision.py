@@ -12,7 +12,7 @@ from mmdet3d.registry import DATASETS, MODELS, RUNNERS
 from mmengine.config import Config
 from mmengine.registry import init_default_scope
 
-from asyncdepth_plugin.apis import apply_knobs
+from asyncdepth_plugin.engine import apply_knobs
 from asyncdepth_plugin.models import DenseDepthHead
 from asyncdepth_plugin.ops import nearest_depth_per_cell
 

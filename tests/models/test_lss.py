@@ -16,7 +16,7 @@ from mmengine.config import Config
 from mmengine.structures import InstanceData
 
 import asyncdepth_plugin  # noqa: F401
-from asyncdepth_plugin.apis.knobs import apply_knobs
+from asyncdepth_plugin.engine import apply_knobs
 from asyncdepth_plugin.datasets.transforms.image_aug import sample_image_aug
 from asyncdepth_plugin.ops import bev_cell_index, bev_pool, bev_pool_reference
 from asyncdepth_plugin.structures import compose_lidar2img, lidar_aug_matrix

@@ -3,7 +3,7 @@
 # steps plus the past traversals, rendered per camera). CPU-sized: 96 x 128 inputs.
 # Data: tools/make_synthetic.py --preset demo --format lyft --out data/synthtown-lyft
 #       tools/create_data.py lyft --root data/synthtown-lyft --out data/lyft-resplit
-# Knobs (asyncdepth_plugin/apis/knobs.py): as the monocular configs.
+# Knobs (asyncdepth_plugin/engine/knobs.py): as the monocular configs.
 # Augmentation (the authors' Lyft settings, scaled to the input size): image resize,
 # bottom crop, +-5.4 deg rotation and flip recorded in img_aug_matrix (RandomImageAug3D);
 # 3D rotation +-0.3925 rad, scale [0.95, 1.05], flips of both axes recorded in

@@ -2,7 +2,7 @@
 # pipelines and the AsyncDepth ones (the same steps plus the past traversals).
 # Data: tools/make_synthetic.py --preset demo --format lyft --out data/synthtown-lyft
 #       tools/create_data.py lyft --root data/synthtown-lyft --out data/lyft-resplit
-# Knobs (asyncdepth_plugin/apis/knobs.py; --cfg-options KEY=VALUE): data_root,
+# Knobs (asyncdepth_plugin/engine/knobs.py; --cfg-options KEY=VALUE): data_root,
 # raw_prefix, train_ann_file, test_ann_file, classes, num_traversals, test_num_traversals,
 # past_noise, train_past_noise, sync_depth.
 dataset_type = 'LyftResplitDataset'
@@ -59,6 +59,6 @@ test_dataloader = dict(
     dataset=dict(**dataset, ann_file=test_ann_file, pipeline=test_pipeline,
                  test_mode=True))
 val_dataloader = test_dataloader
-# ann_file: unset, it follows the dataset's (apis/knobs.py)
+# ann_file: unset, it follows the dataset's (engine/knobs.py)
 test_evaluator = dict(type='AsyncDepthDetMetric')
 val_evaluator = test_evaluator

@@ -24,20 +24,18 @@ from typing import Dict, Optional, Sequence
 from mmengine.config import Config
 from mmengine.logging import print_log
 
-from ..datasets.converters import create_ithaca365, create_lyft
-from ..evaluation.comparison import comparison_rows, format_comparison, gain_summary, load_metrics
-from ..synthetic import generate_dataset, get_preset
-from ..utils import atomic_write, dump_atomic
-from ..visualization import study_figures
+from asyncdepth_plugin.datasets.converters import create_ithaca365, create_lyft
+from .comparison import comparison_rows, format_comparison, gain_summary, load_metrics
+from asyncdepth_plugin.synthetic import generate_dataset, get_preset
+from asyncdepth_plugin.utils import atomic_write, dump_atomic
+from .figures import study_figures
 from .ablate import run_ablation
-from .evaluate import evaluate_model, load_model
-from .knobs import apply_knobs
-from .launch import build_runner
+from .evaluate import evaluate_model
+from asyncdepth_plugin.engine import apply_knobs, load_model
+from asyncdepth_plugin.engine import build_runner
 
 __all__ = ['DETECTOR_CONFIGS', 'TRAIN_VARIANTS', 'run_study', 'study_paths']
 
-_REPO_CONFIGS = osp.join(osp.dirname(osp.dirname(osp.dirname(osp.abspath(__file__)))),
-                         'configs')
 _FCOS_CPU = 'fcos3d_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-{fmt}-mono3d.py'
 
 # detector -> (baseline config, AsyncDepth config), relative to configs/, per format
@@ -64,13 +62,6 @@ TRAIN_VARIANTS = {
 }
 
 _PREPARED = dict(lyft='lyft-resplit', ithaca365='ithaca365')
-
-
-def _configs_dir():
-    """configs/ of a source checkout, else the packaged copy (``.mim/configs``)."""
-    if osp.isdir(_REPO_CONFIGS):
-        return _REPO_CONFIGS
-    return osp.join(osp.dirname(osp.dirname(osp.abspath(__file__))), '.mim', 'configs')
 
 
 def study_paths(out: str, fmt: str) -> Dict[str, str]:
@@ -158,7 +149,7 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
               max_eval_samples: Optional[int] = None, eval_frame_stride: int = 1,
               ablation_cells=None, options: Optional[dict] = None,
               figures: int = 3, workers: int = 2, progress: bool = True,
-              drives: Optional[int] = None) -> dict:
+              drives: Optional[int] = None, configs_dir: Optional[str] = None) -> dict:
     """Run (or continue) the study; returns what it wrote.
 
     Args:
@@ -185,10 +176,15 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
             Ithaca365 layout holds out the latest quarter of them, so a training sample
             has (drives - held out - 1) past traversals: 3 with the study preset's 5,
             which caps what ``num_traversals=5`` and the N_max ablation can show.
+        configs_dir: The folder that holds the configs of :data:`DETECTOR_CONFIGS`
+            (the repository's ``configs/``; ``tools/study.py`` passes it).
 
     Returns:
         dict: ``results`` (markdown path), ``json``, ``rows``, ``ablation``, ``figures``.
     """
+    if configs_dir is None or not osp.isdir(configs_dir):
+        raise FileNotFoundError(f'configs_dir {configs_dir!r} is not a folder: pass the '
+                                "repository's configs/ (tools/study.py does)")
     if fmt not in _PREPARED:
         raise ValueError(f"format must be 'lyft' or 'ithaca365', got {fmt!r}")
     unknown = [d for d in detectors if d not in DETECTOR_CONFIGS]
@@ -224,7 +220,6 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
         create(paths['world'], paths['prepared'], progress=progress, overwrite=True)
         stages.done('data', dict(prepared=paths['prepared']))
 
-    configs_dir = _configs_dir()
     rows_by_detector, ablations, figure_files, gains = {}, {}, [], {}
     for det in detectors:
         base_cfg, ad_cfg = (osp.join(configs_dir, c.format(fmt=fmt))

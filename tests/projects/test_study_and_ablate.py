@@ -10,11 +10,12 @@ from mmcv.transforms import Compose
 from mmengine.config import Config
 from mmengine.registry import init_default_scope
 
-from asyncdepth_plugin.apis import ablate, study
-from asyncdepth_plugin.apis.ablate import AblationCell, _cell_cfg, default_cells
+from projects.synthtown_study.synthtown_study import ablate, study
+from projects.synthtown_study.synthtown_study.ablate import AblationCell, _cell_cfg, default_cells
 
 ASYNCDEPTH = osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_r18-scratch_fpn_head-'
                       'gn_1xb4-3000it_synthtown-lyft-mono3d.py')
+CONFIGS = osp.join(REPO, 'configs')
 CELLS = [AblationCell('traversals', num_traversals=0), AblationCell('traversals', 5),
          AblationCell('noise', sigma_t=0.0, sigma_r=0.0),
          AblationCell('noise', sigma_t=0.2, sigma_r=1.0)]
@@ -56,7 +57,8 @@ def test_study_end_to_end_and_resumes(tmp_path, monkeypatch):
 
     monkeypatch.setattr(study, 'evaluate_model', failing_once)
     kw = dict(preset='tiny', fmt='lyft', seed=0, iters=2, max_eval_samples=12,
-              ablation_cells=CELLS, figures=1, workers=1, progress=False)
+              ablation_cells=CELLS, figures=1, workers=1, progress=False,
+              configs_dir=CONFIGS)
     with pytest.raises(RuntimeError, match='injected'):
         study.run_study(out, **kw)
     ckpt = osp.join(out, 'train', 'fcos3d', 'iter_2.pth')
@@ -111,7 +113,8 @@ def test_study_end_to_end_and_resumes(tmp_path, monkeypatch):
 def test_study_runs_the_lift_splat_pair(tmp_path):
     res = study.run_study(str(tmp_path / 'study'), preset='tiny', fmt='lyft', seed=0,
                           detectors=['lss'], iters=2, max_eval_samples=2,
-                          ablation_cells=CELLS[:1], figures=1, workers=1, progress=False)
+                          ablation_cells=CELLS[:1], figures=1, workers=1, progress=False,
+                          configs_dir=CONFIGS)
     rows = res['rows']['lss']
     assert [r['labels'] for r in rows] == [['lss'], ['lss-asyncdepth']]
     assert all(0.0 <= r['DS'] <= 1.0 for r in rows)

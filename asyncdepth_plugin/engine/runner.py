@@ -2,7 +2,7 @@
 
 Plugin configs set ``runner_type = 'AsyncDepthRunner'``; mmengine's and mmdet3d's tools
 then build this runner (``RUNNERS.build(cfg)``), whose :meth:`from_cfg` applies
-:func:`~asyncdepth_plugin.apis.knobs.apply_knobs` to a copy of the config before the
+:func:`~asyncdepth_plugin.engine.knobs.apply_knobs` to a copy of the config before the
 usual build, so ``--cfg-options`` knobs reach the pipelines and the model, and the config
 dumped into the work directory is the one that ran. It is registered in mmengine's root
 RUNNERS registry: mmdet3d's tools build the runner before any default scope is set.

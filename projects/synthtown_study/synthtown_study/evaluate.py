@@ -1,6 +1,6 @@
 """Evaluating one trained model under several test-time settings without a Runner per run.
 
-The model is built and loaded once (:func:`load_model`); :func:`evaluate_model` builds the
+The model is built and loaded once (``asyncdepth_plugin.engine.load_model``); :func:`evaluate_model` builds the
 config's test dataloader and evaluator (knobs applied by the caller) and runs what
 mmengine's TestLoop runs (``test_step``, ``process``, ``evaluate``), with a progress bar.
 """
@@ -9,35 +9,15 @@ import os.path as osp
 from typing import List, Optional
 
 import torch
-from mmdet3d.registry import DATASETS, MODELS
+from mmdet3d.registry import DATASETS
 from mmengine.config import Config
 from mmengine.evaluator import Evaluator
-from mmengine.registry import init_default_scope
-from mmengine.runner import Runner, load_checkpoint
+from mmengine.runner import Runner
 from tqdm import tqdm
 
-from ..evaluation.comparison import load_metrics
+from .comparison import load_metrics
 
-__all__ = ['load_model', 'evaluate_model', 'frame_subset', 'default_device']
-
-
-def default_device() -> str:
-    """'cuda' when a GPU is visible, else 'cpu'."""
-    return 'cuda' if torch.cuda.is_available() else 'cpu'
-
-
-def load_model(cfg: Config, checkpoint: str, device: Optional[str] = None) -> torch.nn.Module:
-    """Build ``cfg.model`` and load ``checkpoint`` (strictly) into it, in eval mode.
-
-    Raises:
-        FileNotFoundError: naming the checkpoint.
-    """
-    if not osp.isfile(checkpoint):
-        raise FileNotFoundError(f'checkpoint {checkpoint!r} not found')
-    init_default_scope(cfg.get('default_scope', 'mmdet3d'))
-    model = MODELS.build(copy.deepcopy(cfg.model))
-    load_checkpoint(model, checkpoint, map_location='cpu', strict=True, logger='current')
-    return model.to(device or default_device()).eval()
+__all__ = ['evaluate_model', 'frame_subset']
 
 
 def frame_subset(dataset_cfg: dict, frame_stride: int) -> List[int]:

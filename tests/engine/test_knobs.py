@@ -10,7 +10,7 @@ from mmdet3d.registry import DATASETS, METRICS, MODELS, RUNNERS
 from mmengine.config import Config, DictAction
 from mmengine.registry import init_default_scope
 
-from asyncdepth_plugin.apis import apply_knobs
+from asyncdepth_plugin.engine import apply_knobs
 
 NAME = 'r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'
 BASELINE = osp.join(REPO, 'configs', 'fcos3d', 'fcos3d_' + NAME)

@@ -19,10 +19,10 @@ from typing import List, Optional, Sequence
 from mmengine.config import Config
 from tqdm import tqdm
 
-from ..evaluation.comparison import comparison_rows, format_comparison, load_metrics
-from ..utils import atomic_write, dump_atomic
-from .evaluate import evaluate_model, load_model
-from .knobs import apply_knobs
+from .comparison import comparison_rows, format_comparison, load_metrics
+from asyncdepth_plugin.utils import atomic_write, dump_atomic
+from .evaluate import evaluate_model
+from asyncdepth_plugin.engine import apply_knobs, load_model
 
 __all__ = ['AblationCell', 'default_cells', 'run_ablation']
 

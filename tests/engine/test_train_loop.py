@@ -6,7 +6,7 @@ from mmengine.model import BaseModel
 from mmengine.runner import Runner
 from torch import nn
 
-from asyncdepth_plugin.apis import ResumableSampler
+from asyncdepth_plugin.engine import ResumableSampler
 
 
 class CountingSet(torch.utils.data.Dataset):

@@ -7,8 +7,8 @@ import asyncdepth_plugin  # noqa: F401
 from mmengine.config import Config, DictAction
 from mmengine.evaluator import Evaluator
 from mmengine.runner import Runner
-from asyncdepth_plugin.apis.knobs import apply_knobs
-from asyncdepth_plugin.apis.evaluate import load_model, frame_subset
+from asyncdepth_plugin.engine import apply_knobs
+from asyncdepth_plugin.engine import load_model, frame_subset
 config, ckpt, stride, out, *opts = sys.argv[1:]
 stride = int(stride)
 cfg = Config.fromfile(config)

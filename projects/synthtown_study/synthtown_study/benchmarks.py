@@ -23,7 +23,7 @@ import time
 import numpy as np
 import torch
 
-from .ops import render_depth
+from asyncdepth_plugin.ops import render_depth
 
 __all__ = ['lyft_sized_sample', 'ring_cameras', 'numpy_zbuffer', 'bench_render',
            'bench_render_chunks', 'bench_featurizer', 'bench_pipeline', 'bench_bev_pool',
@@ -131,7 +131,7 @@ def bench_render_chunks(chunk_sizes=(16, 32, 64), repeats=5, threads=1, hw=(384,
     """``render_depth`` on the scan-ordered sample per culling chunk size: time, and how
     many cameras each point is projected for (chunk size 1: single points, the least any
     chunking can reach up to the test's margin)."""
-    from .ops.render_depth import _visible_chunks
+    from asyncdepth_plugin.ops.render_depth import _visible_chunks
     torch.set_num_threads(threads)
     tl = torch.from_numpy(ring_cameras(hw))
     tp = torch.from_numpy(lyft_sized_sample(**sample_kw))
@@ -193,7 +193,7 @@ def _child_model_cfg(config, threads, featurizer=None):
     from mmengine.config import Config
 
     import asyncdepth_plugin  # noqa: F401  (registers the plugin in the child)
-    from asyncdepth_plugin.apis import apply_knobs
+    from asyncdepth_plugin.engine import apply_knobs
 
     register_all_modules(init_default_scope=True)
     torch.set_num_threads(threads)
@@ -251,7 +251,7 @@ def bench_pipeline(config, data_root, num_samples=120, batch_size=4, threads=2, 
     from mmengine.config import Config
     from mmengine.dataset import pseudo_collate
 
-    from .apis import apply_knobs
+    from asyncdepth_plugin.engine import apply_knobs
     register_all_modules(init_default_scope=True)
     cfg = Config.fromfile(config)
     cfg.data_root = data_root.rstrip('/') + '/'
@@ -322,7 +322,7 @@ def bench_bev_pool(num_cams=6, num_bins=118, feat_hw=(48, 100), channels=80,
         ``loop_ms``, ``loop_mpts_s``, ``speedup``, ``identical`` (max abs difference on
         the subset below 1e-4), ``threads`` and the sizes.
     """
-    from .ops import bev_pool, bev_pool_reference
+    from asyncdepth_plugin.ops import bev_pool, bev_pool_reference
     torch.set_num_threads(threads)
     g = torch.Generator().manual_seed(seed)
     m = num_cams * num_bins * feat_hw[0] * feat_hw[1]
