@@ -1,0 +1,327 @@
+"""The report's plots, drawn from the saved results of the SynthTown study.
+
+    python -m projects.synthtown_study.synthtown_study.report_plots \\
+        --results projects/synthtown_study/results --out projects/synthtown_study/figures
+
+Reads the JSON files of ``--results`` (the measured figures, each entry with its setting,
+seeds and command) and writes one PNG per plot to ``--out``:
+
+- ``gain_by_range_fcos3d.png``, ``gain_by_range_lift-splat.png``: AsyncDepth minus
+  baseline, car AP at 0-30 m and 30-50 m and pedestrian AP at 0-50 m, per setting
+  (``detector_comparisons.json``);
+- ``nmax.png``: AP against the number of past traversals at test time (``nmax.json``);
+- ``localisation_noise.png``: mAP and car AP against test-time translation noise
+  (``localisation_noise.json``);
+- ``depth_branches_latency.png``: mAP against the latency of each depth branch
+  (``depth_branches.json``).
+
+Every PNG is written to a temporary file in ``--out`` and renamed, so a plot on disk is
+complete or absent. A missing file, key or a value of the wrong type raises
+:class:`ResultsError` naming the file and the key.
+"""
+import argparse
+import json
+import os
+import os.path as osp
+import sys
+import tempfile
+from typing import Any, Callable, Dict, List, Optional, Sequence
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+
+__all__ = ['ResultsError', 'load_results', 'plot_gain_by_range', 'plot_nmax',
+           'plot_localisation_noise', 'plot_depth_branches', 'make_plots', 'main']
+
+COMPARISONS = 'detector_comparisons.json'
+NMAX = 'nmax.json'
+NOISE = 'localisation_noise.json'
+BRANCHES = 'depth_branches.json'
+RANGE_METRICS = [('car_0_30', 'car 0-30 m'), ('car_30_50', 'car 30-50 m'),
+                 ('pedestrian_0_50', 'pedestrian 0-50 m')]
+DETECTOR_FILES = {'FCOS3D': 'gain_by_range_fcos3d.png',
+                  'Lift-Splat': 'gain_by_range_lift-splat.png'}
+
+
+class ResultsError(ValueError):
+    """A results file is missing, unreadable, or lacks a key the plots need."""
+
+
+class _Entry:
+    """A mapping read from a results file that names the file and its own place in it
+    in every error."""
+
+    def __init__(self, data: Any, path: str, where: str):
+        if not isinstance(data, dict):
+            raise ResultsError(f'{path}: {where or "top level"} must be a JSON object, '
+                               f'got {type(data).__name__}')
+        self.data, self.path, self.where = data, path, where
+
+    def _name(self, key: str) -> str:
+        return f'{self.where}.{key}' if self.where else key
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def get(self, key: str) -> Any:
+        if key not in self.data:
+            raise ResultsError(f"{self.path}: missing key '{self._name(key)}'")
+        return self.data[key]
+
+    def text(self, key: str) -> str:
+        value = self.get(key)
+        if not isinstance(value, str) or not value:
+            raise ResultsError(f"{self.path}: key '{self._name(key)}' must be a non-empty "
+                               f'string, got {value!r}')
+        return value
+
+    def num(self, key: str) -> float:
+        value = self.get(key)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ResultsError(f"{self.path}: key '{self._name(key)}' must be a number, "
+                               f'got {value!r}')
+        return float(value)
+
+    def span(self, key: str) -> List[float]:
+        """A number, or a [low, high] range of two numbers, as [low, high]."""
+        value = self.get(key)
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return [float(value), float(value)]
+        if (isinstance(value, list) and len(value) == 2
+                and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                        for v in value) and value[0] <= value[1]):
+            return [float(v) for v in value]
+        raise ResultsError(f"{self.path}: key '{self._name(key)}' must be a number or a "
+                           f'[low, high] pair, got {value!r}')
+
+    def sub(self, key: str) -> '_Entry':
+        return _Entry(self.get(key), self.path, self._name(key))
+
+    def entries(self, key: str) -> List['_Entry']:
+        value = self.get(key)
+        if not isinstance(value, list) or not value:
+            raise ResultsError(f"{self.path}: key '{self._name(key)}' must be a non-empty "
+                               f'list, got {value!r}')
+        return [_Entry(v, self.path, f'{self._name(key)}[{i}]') for i, v in enumerate(value)]
+
+
+def load_results(results_dir: str, name: str) -> _Entry:
+    """The top-level object of ``results_dir/name``; errors name the file."""
+    path = osp.join(results_dir, name)
+    try:
+        with open(path, encoding='utf-8') as f:
+            data = json.load(f)
+    except FileNotFoundError:
+        raise ResultsError(f'{path}: results file not found') from None
+    except json.JSONDecodeError as e:
+        raise ResultsError(f'{path}: not valid JSON ({e})') from None
+    return _Entry(data, path, '')
+
+
+def _checked(entry: _Entry, required: Sequence[str], command: bool = True) -> None:
+    """Every entry must say what it measured and how (setting, seeds, command)."""
+    for key in required:
+        entry.get(key)
+    entry.text('setting')
+    if command:
+        entry.text('command')
+
+
+def _save(fig: 'plt.Figure', out_dir: str, name: str) -> str:
+    """Write ``fig`` as ``out_dir/name`` atomically (a temp file in the same folder,
+    then os.replace) and close it."""
+    os.makedirs(out_dir, exist_ok=True)
+    path = osp.join(out_dir, name)
+    fd, tmp = tempfile.mkstemp(dir=out_dir, prefix=f'.{name}.', suffix='.tmp')
+    try:
+        with os.fdopen(fd, 'wb') as f:
+            fig.savefig(f, format='png', dpi=110, bbox_inches='tight')
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)        # mkstemp makes it private; a plot is not
+        os.replace(tmp, path)
+    except BaseException:
+        if osp.exists(tmp):
+            os.remove(tmp)
+        raise
+    finally:
+        plt.close(fig)
+    return path
+
+
+def plot_gain_by_range(results_dir: str, out_dir: str) -> List[str]:
+    """One bar chart per detector: the gain of AsyncDepth over its baseline in car AP
+    0-30 m, car AP 30-50 m and pedestrian AP 0-50 m, for every setting measured."""
+    top = load_results(results_dir, COMPARISONS)
+    rows: Dict[str, List[tuple]] = {}
+    for c in top.entries('comparisons'):
+        _checked(c, ['id', 'detector', 'label', 'training_seeds'])
+        base, ad = c.sub('baseline'), c.sub('asyncdepth')
+        gains = [ad.num(k) - base.num(k) for k, _ in RANGE_METRICS]
+        rows.setdefault(c.text('detector'), []).append((c.text('label'), gains))
+    unknown = sorted(set(rows) - set(DETECTOR_FILES))
+    if unknown:
+        raise ResultsError(f"{top.path}: unknown detector(s) {unknown} in key "
+                           f"'comparisons[].detector'; known: {sorted(DETECTOR_FILES)}")
+    written = []
+    for detector, name in DETECTOR_FILES.items():
+        if detector not in rows:
+            raise ResultsError(f"{top.path}: no entry of 'comparisons' has detector "
+                               f"'{detector}'")
+        labels = [r[0] for r in rows[detector]]
+        fig, ax = plt.subplots(figsize=(max(4.5, 1.25 * len(labels) + 1.5), 4.2))
+        width = 0.8 / len(RANGE_METRICS)
+        for j, (_, title) in enumerate(RANGE_METRICS):
+            xs = [i + (j - (len(RANGE_METRICS) - 1) / 2) * width for i in range(len(labels))]
+            ax.bar(xs, [r[1][j] for r in rows[detector]], width, label=title)
+        ax.axhline(0.0, color='black', linewidth=0.8)
+        ax.set_xticks(range(len(labels)))
+        ax.set_xticklabels(labels, fontsize=7)
+        ax.set_ylabel('AsyncDepth - baseline (AP points)')
+        ax.set_title(f'{detector}: gain by range (one training seed per model)')
+        ax.legend(fontsize=8)
+        ax.grid(axis='y', alpha=0.3)
+        written.append(_save(fig, out_dir, name))
+    return written
+
+
+def _curve_plot(top: _Entry, x_key: str, metrics: Sequence[tuple], xlabel: str,
+                title: str, out_dir: str, name: str, ncols: int = 3,
+                x_ticks: Optional[Callable[[List[float]], List[float]]] = None) -> str:
+    """Lines of ``metrics`` against ``x_key`` for every curve of ``top``, one panel per
+    metric, with each curve's baseline on the same frames dashed where it was measured."""
+    curves = top.entries('curves')
+    for c in curves:
+        _checked(c, ['id', 'label', 'training_seed', 'baseline', 'points'])
+    ncols = min(ncols, len(metrics))
+    nrows = -(-len(metrics) // ncols)
+    fig, grid = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 3.9 * nrows), squeeze=False)
+    axes = [list(grid.flat)]
+    for ax in axes[0][len(metrics):]:
+        ax.set_visible(False)
+    xs_all: List[float] = []
+    for ci, c in enumerate(curves):
+        color = f'C{ci % 10}'
+        points = c.entries('points')
+        base = c.sub('baseline')
+        for ax, (key, metric_title) in zip(axes[0], metrics):
+            pts = [(p.num(x_key), p.num(key)) for p in points if key == 'mAP' or p.has(key)]
+            if not pts:
+                continue
+            pts.sort()
+            xs_all += [p[0] for p in pts]
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], 'o-', color=color,
+                    label=c.text('label'))
+            if base.has(key):
+                ax.axhline(base.num(key), color=color, linestyle='--', linewidth=0.9)
+            ax.set_title(metric_title)
+    for ax in axes[0][:len(metrics)]:
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel('AP (%)')
+        ax.grid(alpha=0.3)
+        if x_ticks is not None and xs_all:
+            ax.set_xticks(x_ticks(xs_all))
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, out_dir, name)
+
+
+def plot_nmax(results_dir: str, out_dir: str) -> str:
+    """AP against N_max, the number of past traversals at test time."""
+    return _curve_plot(
+        load_results(results_dir, NMAX), 'n_max',
+        [('mAP', 'mAP 0-50 m'), ('car_0_30', 'car AP 0-30 m'),
+         ('car_30_50', 'car AP 30-50 m'), ('pedestrian_0_50', 'pedestrian AP 0-50 m')],
+        'N_max (past traversals at test time)',
+        'N_max at test time (dashed: the baseline on the same frames)', out_dir, 'nmax.png',
+        ncols=2, x_ticks=lambda xs: sorted(set(xs)))
+
+
+def plot_localisation_noise(results_dir: str, out_dir: str) -> str:
+    """mAP and car AP against the test-time translation noise of the past poses."""
+    return _curve_plot(
+        load_results(results_dir, NOISE), 'sigma_t',
+        [('mAP', 'mAP 0-50 m'), ('car_0_30', 'car AP 0-30 m'),
+         ('car_30_50', 'car AP 30-50 m')],
+        'translation noise sigma_t (m)',
+        'Localisation noise at test time (dashed: the baseline on the same frames)',
+        out_dir, 'localisation_noise.png')
+
+
+def plot_depth_branches(results_dir: str, out_dir: str) -> str:
+    """mAP against latency of each depth branch: one panel per measured resolution of
+    each group (forward-time overhead, %), or the training step time (s) for a group
+    without a forward-time benchmark."""
+    top = load_results(results_dir, BRANCHES)
+    panels = []   # (group, resolution or None)
+    for g in top.entries('groups'):
+        _checked(g, ['id', 'label', 'training_seed', 'baseline', 'branches',
+                     'latency_resolutions'], command=False)   # a command per branch
+        resolutions = g.get('latency_resolutions')
+        if not isinstance(resolutions, list):
+            raise ResultsError(f"{top.path}: key '{g.where}.latency_resolutions' must be a "
+                               f'list, got {resolutions!r}')
+        panels += [(g, r) for r in resolutions] or [(g, None)]
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.4 * len(panels), 4.0), squeeze=False)
+    for ax, (g, res) in zip(axes[0], panels):
+        base = g.sub('baseline')
+        for bi, b in enumerate(g.entries('branches')):
+            b.text('name')
+            b.text('command')
+            mAP = b.num('mAP')
+            if res is None:
+                lo = hi = b.num('step_s')
+            else:
+                lo, hi = b.sub('latency_overhead_pct').span(res)
+            x = (lo + hi) / 2
+            ax.errorbar([x], [mAP], xerr=[[x - lo], [hi - x]], fmt='o', color=f'C{bi}',
+                        capsize=3)
+            ax.annotate(b.text('name'), (x, mAP), textcoords='offset points',
+                        xytext=(4, 4), fontsize=8)
+        ax.axhline(base.num('mAP'), color='gray', linestyle='--', linewidth=0.9,
+                   label=f'baseline {base.num("mAP"):.1f} mAP')
+        if res is None:
+            ax.plot([base.num('step_s')], [base.num('mAP')], 's', color='gray')
+            ax.set_xlabel('training step (s)')
+        else:
+            ax.axvline(15.0, color='red', linestyle=':', linewidth=0.9,
+                       label='+15 % latency target')
+            ax.set_xlabel(f'latency overhead over the baseline at {res} (%)')
+        ax.set_ylabel('mAP 0-50 m')
+        ax.set_title(g.text('label'), fontsize=9)
+        ax.margins(x=0.2, y=0.15)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc='best')
+    fig.suptitle('Depth branches: accuracy against latency (one training seed each)',
+                 fontsize=10)
+    fig.tight_layout()
+    return _save(fig, out_dir, 'depth_branches_latency.png')
+
+
+def make_plots(results_dir: str, out_dir: str) -> List[str]:
+    """Every plot of the report; returns the written paths."""
+    return (plot_gain_by_range(results_dir, out_dir)
+            + [plot_nmax(results_dir, out_dir), plot_localisation_noise(results_dir, out_dir),
+               plot_depth_branches(results_dir, out_dir)])
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--results', required=True, help='folder of the results JSON files')
+    parser.add_argument('--out', required=True, help='folder for the PNGs')
+    args = parser.parse_args(argv)
+    try:
+        paths = make_plots(args.results, args.out)
+    except ResultsError as e:
+        print(f'report_plots: error: {e}', file=sys.stderr)
+        return 2
+    for p in paths:
+        print(p)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

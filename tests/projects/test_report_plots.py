@@ -1,0 +1,106 @@
+"""The report's plots: drawn from the committed results, complete PNGs, and errors that
+name the results file and the key when a figure is missing or malformed."""
+import json
+import os
+import os.path as osp
+import shutil
+
+import matplotlib.figure
+import pytest
+from conftest import REPO
+from PIL import Image
+
+from projects.synthtown_study.synthtown_study import report_plots
+from projects.synthtown_study.synthtown_study.report_plots import ResultsError, main, make_plots
+
+RESULTS = osp.join(REPO, 'projects', 'synthtown_study', 'results')
+PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
+PLOTS = {'gain_by_range_fcos3d.png', 'gain_by_range_lift-splat.png', 'nmax.png',
+         'localisation_noise.png', 'depth_branches_latency.png'}
+
+
+def _results_copy(tmp_path, name=None, edit=None):
+    """A copy of the committed results, with ``edit(data)`` applied to file ``name``."""
+    out = tmp_path / 'results'
+    shutil.copytree(RESULTS, out)
+    if name is not None:
+        path = out / name
+        data = json.loads(path.read_text())
+        edit(data)
+        path.write_text(json.dumps(data))
+    return str(out)
+
+
+def test_plots_from_committed_results_are_valid_pngs(tmp_path):
+    out = tmp_path / 'figures'
+    written = make_plots(RESULTS, str(out))
+    assert {osp.basename(p) for p in written} == PLOTS
+    assert set(os.listdir(out)) == PLOTS            # no temporary file left behind
+    for name in PLOTS:
+        path = out / name
+        assert path.read_bytes()[:8] == PNG_SIGNATURE
+        with Image.open(path) as im:
+            im.verify()
+        with Image.open(path) as im:
+            assert im.format == 'PNG'
+            assert im.size[0] > 300 and im.size[1] > 200
+
+
+def _drop(path):
+    def edit(data):
+        node = data
+        for k in path[:-1]:
+            node = node[k]
+        del node[path[-1]]
+    return edit
+
+
+@pytest.mark.parametrize('name, path, key', [
+    ('detector_comparisons.json', ['comparisons', 1, 'asyncdepth', 'car_30_50'],
+     'comparisons[1].asyncdepth.car_30_50'),
+    ('detector_comparisons.json', ['comparisons', 0, 'command'], 'comparisons[0].command'),
+    ('nmax.json', ['curves', 2, 'points', 1, 'n_max'], 'curves[2].points[1].n_max'),
+    ('localisation_noise.json', ['curves', 0, 'setting'], 'curves[0].setting'),
+    ('depth_branches.json', ['groups', 0, 'branches', 3, 'latency_overhead_pct', '384x800'],
+     'groups[0].branches[3].latency_overhead_pct.384x800'),
+    ('depth_branches.json', ['groups'], 'groups'),
+])
+def test_a_missing_key_names_the_file_and_the_key(tmp_path, name, path, key):
+    results = _results_copy(tmp_path, name, _drop(path))
+    with pytest.raises(ResultsError) as e:
+        make_plots(results, str(tmp_path / 'figures'))
+    msg = str(e.value)
+    assert osp.join(results, name) in msg
+    assert f"missing key '{key}'" in msg
+
+
+def test_a_malformed_value_names_the_file_and_the_key(tmp_path):
+    def edit(data):
+        data['curves'][1]['points'][0]['mAP'] = '7.3'     # a string, not a number
+    results = _results_copy(tmp_path, 'localisation_noise.json', edit)
+    with pytest.raises(ResultsError, match=r"localisation_noise\.json: key "
+                       r"'curves\[1\]\.points\[0\]\.mAP' must be a number, got '7\.3'"):
+        report_plots.plot_localisation_noise(results, str(tmp_path / 'figures'))
+
+
+def test_main_reports_a_missing_file_and_exits_2(tmp_path, capsys):
+    results = _results_copy(tmp_path)
+    os.remove(osp.join(results, 'nmax.json'))
+    assert main(['--results', results, '--out', str(tmp_path / 'figures')]) == 2
+    err = capsys.readouterr().err
+    assert osp.join(results, 'nmax.json') in err and 'not found' in err
+
+
+def test_a_failed_write_keeps_the_previous_png(tmp_path, monkeypatch):
+    out = tmp_path / 'figures'
+    make_plots(RESULTS, str(out))
+    before = (out / 'nmax.png').read_bytes()
+
+    def broken_savefig(self, fname, **kwargs):
+        fname.write(b'\x89PNG partial')
+        raise OSError('disk full')
+    monkeypatch.setattr(matplotlib.figure.Figure, 'savefig', broken_savefig)
+    with pytest.raises(OSError, match='disk full'):
+        report_plots.plot_nmax(RESULTS, str(out))
+    assert (out / 'nmax.png').read_bytes() == before
+    assert set(os.listdir(out)) == PLOTS
