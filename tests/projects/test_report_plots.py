@@ -46,6 +46,15 @@ def test_plots_from_committed_results_are_valid_pngs(tmp_path):
             assert im.size[0] > 300 and im.size[1] > 200
 
 
+def test_the_committed_figures_are_the_tools_output():
+    """The report embeds every plot the tool makes, and the PNGs are committed."""
+    figures = osp.join(REPO, 'projects', 'synthtown_study', 'figures')
+    report = open(osp.join(REPO, 'projects', 'synthtown_study', 'report.md')).read()
+    for name in PLOTS:
+        assert osp.isfile(osp.join(figures, name)), name
+        assert f'](figures/{name})' in report, name
+
+
 def _drop(path):
     def edit(data):
         node = data
