@@ -5,10 +5,10 @@ Shape legend: B batch, C channels, Hp x Wp the padded image size, h_l x w_l leve
 Why: on SynthTown the FCOS3D head reads an object's depth from the past depth maps at
 the object's own pixels, where the maps mostly show what stands behind it (each pixel
 keeps its farthest past point, the paper's rule), even for a car parked in every past
-drive; so AsyncDepth places near cars too far (docs/results.md section 14). A dense
-target, the current LiDAR scan rendered into the image (``RenderDepthTarget``, training
-only), tells the fused features what is at every pixel NOW; the detector and its head are
-unchanged, and nothing of it runs at test time.
+drive; so AsyncDepth places near cars too far (SynthTown study report, "Why near cars
+lose"). A dense target, the current LiDAR scan rendered into the image
+(``RenderDepthTarget``, training only), tells the fused features what is at every pixel
+NOW; the detector and its head are unchanged, and nothing of it runs at test time.
 
 The target of a cell of level l is the NEAREST LiDAR depth among its pixels (the surface
 in front wins); cells without a point are ignored. The loss is the L1 distance of log

@@ -53,7 +53,7 @@ PRESETS = {
                    frame_hz=5.0, lyft_img_hw=(128, 153), ithaca_img_hw=(120, 192),
                    lyft_beams=32, ithaca_beams=48, azimuth_steps=720, lidar_range=80.0),
     # the CPU study: the demo's sensors (the step costs the same), 4x the roads, so that a
-    # model cannot learn one route by heart (docs/results.md)
+    # model cannot learn one route by heart (SynthTown study report, "The Lyft layout")
     'study': Preset('study', routes_per_region=4, route_length=200.0, traversals=5,
                     frame_hz=5.0, lyft_img_hw=(128, 153), ithaca_img_hw=(120, 192),
                     lyft_beams=32, ithaca_beams=48, azimuth_steps=720, lidar_range=80.0),

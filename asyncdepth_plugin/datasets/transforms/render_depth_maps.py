@@ -76,7 +76,8 @@ class AsyncDepthRenderer(BaseTransform):
         reduce (str): The point kept where several share a pixel: 'farthest' (the
             paper's rule, favouring the background) or 'nearest' (beyond the paper: a car
             parked in every past drive then shows itself instead of what stands behind
-            it; docs/results.md section 14). Defaults to 'farthest'.
+            it; SynthTown study report, "Past maps that keep the nearest point").
+            Defaults to 'farthest'.
     """
 
     def __init__(self, sync: bool = False, reduce: str = 'farthest'):
@@ -131,7 +132,7 @@ class AsyncDepthRenderer(BaseTransform):
 @TRANSFORMS.register_module()
 class RenderDepthTarget(BaseTransform):
     """The CURRENT LiDAR scan as a depth map of the final image(s), a training target
-    (``depth_supervision``, beyond the paper; docs/knobs.md).
+    (``depth_supervision``, beyond the paper; docs/experiments.md).
 
     The projection is AsyncDepthRenderer's, so target and past maps line up pixel for
     pixel; the rule is the NEAREST point per pixel (what the camera sees, as the

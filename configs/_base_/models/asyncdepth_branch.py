@@ -33,7 +33,8 @@ depth_featurizers = dict(
                          depth_encoding='scaled', depth_scale=50.0,
                          neck=dict(compact_fpn, start_level=0)),
     # the cheapest: maps pooled x2 and a quarter-width ResNet-18 (base 16); +7-12 % CPU
-    # latency, but 36 % of compact's gain on SynthTown (docs/results.md section 11)
+    # latency, but 36 % of compact's gain on SynthTown (SynthTown study report,
+    # "Depth branches: accuracy against latency")
     compact_lite=dict(type='CompactDepthFeaturizer', input_stride=2,
                       depth_encoding='scaled', depth_scale=50.0,
                       backbone=dict(compact_backbone, base_channels=16),

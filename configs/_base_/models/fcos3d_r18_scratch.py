@@ -11,7 +11,7 @@
 #   0.27 s instead of 0.55 s at 128 x 153, batch 4; docs/experiments.md);
 # - the depth branch's levels are half the head's width (32), the paper's image : depth
 #   ratio (256 : 128); at 128 they outnumbered the image channels 2 : 1 and AsyncDepth lost
-#   near-car AP on a second world (docs/results.md section 10).
+#   near-car AP on a second world (SynthTown study report, "The Lyft layout").
 _base_ = ['mmdet3d::_base_/models/fcos3d.py', './asyncdepth_branch.py']
 
 head_width = 64
