@@ -20,7 +20,7 @@ from projects.synthtown_study.synthtown_study.study import run_study, study_path
 
 # CPU-sized: the 'study' world (the demo preset's small sensors, four routes per region:
 # on the one-route demo world both models learn the route by heart and the depth branch
-# transfers worse, docs/results.md), cars and pedestrians (the rare Lyft classes have a
+# transfers worse: the SynthTown study report), cars and pedestrians (the rare Lyft classes have a
 # handful of test boxes), the compact depth branch (one CNN on per-pixel traversal
 # statistics: 0.42 s a training step against the baseline's 0.27 s; one ResNet per
 # traversal: 0.99 s), every 8th test frame.
