@@ -15,6 +15,8 @@ import argparse
 import os.path as osp
 import time
 
+import _paths  # noqa: F401  (the repository root on sys.path: projects/)
+
 import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)
 from projects.synthtown_study.synthtown_study.study import run_study, study_paths
 
