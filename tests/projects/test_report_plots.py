@@ -46,7 +46,7 @@ def test_plots_from_committed_results_are_valid_pngs(tmp_path):
             assert im.size[0] > 300 and im.size[1] > 200
 
 
-def test_the_committed_figures_are_the_tools_output():
+def test_the_report_embeds_every_committed_plot():
     """The report embeds every plot the tool makes, and the PNGs are committed."""
     figures = osp.join(REPO, 'projects', 'synthtown_study', 'figures')
     report = open(osp.join(REPO, 'projects', 'synthtown_study', 'report.md')).read()
