@@ -7,10 +7,10 @@
 Writes DIR/ablation.md and DIR/ablation.json; each cell is kept in DIR/cells/ as soon as
 it is done, so a killed run continues where it stopped.
 """
-import _paths  # noqa: F401  (the repository root on sys.path: projects/)
 import argparse
 import os.path as osp
 
+import _paths  # noqa: F401  (the repository root on sys.path: projects/)
 from mmengine.config import DictAction
 
 import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)

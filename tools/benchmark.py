@@ -7,10 +7,11 @@ Figures are for one CPU thread; docs/benchmarks.md records a run. The pipeline b
 needs a prepared SynthTown world (``--data-root``: the folder holding synthtown-lyft/
 and lyft-resplit/, e.g. work_dirs/demo/data after ``make demo``).
 """
-import _paths  # noqa: F401  (the repository root on sys.path: projects/)
 import argparse
 import os.path as osp
 import warnings
+
+import _paths  # noqa: F401  (the repository root on sys.path: projects/)
 
 warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
 

@@ -7,11 +7,12 @@ AsyncDepth (next to the paper's 9.66 ms of AsyncDepth on a 70.78 ms model).
 Each figure is printed with the device that gave it; outputs are compared against the CPU
 in the same run. ``--device cpu`` runs the same checks on the CPU (to check the script).
 """
-import _paths  # noqa: F401  (the repository root on sys.path: projects/)
 import argparse
 import os.path as osp
 import time
 import warnings
+
+import _paths  # noqa: F401  (the repository root on sys.path: projects/)
 
 warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
 
@@ -39,8 +40,8 @@ def timed(fn, device, repeats):
 
 
 def check_render(device, repeats):
-    from projects.synthtown_study.synthtown_study.benchmarks import lyft_sized_sample, ring_cameras
     from asyncdepth_plugin.ops import render_depth
+    from projects.synthtown_study.synthtown_study.benchmarks import lyft_sized_sample, ring_cameras
     pts = torch.from_numpy(lyft_sized_sample())
     l2i = torch.from_numpy(ring_cameras())
     cpu = render_depth(pts, l2i, (384, 800))
@@ -69,8 +70,7 @@ def _model(config, device, without=False):
     from mmdet3d.registry import MODELS
     from mmengine.config import Config
 
-    from asyncdepth_plugin.engine import apply_knobs
-    cfg = apply_knobs(Config.fromfile(config)).model
+    cfg = Config.fromfile(config).model
     if without:
         cfg.type = 'LSSDetector'
         cfg.pop('depth_featurizer')

@@ -10,14 +10,18 @@ variant) with the same schedule and seed, evaluates them on the held-out split, 
 test-time ablations, draws Figure 1 / S1, and writes DIR/results.md and DIR/results.json.
 Run it again after a kill: finished stages are skipped, trainings resume.
 """
-import _paths  # noqa: F401  (the repository root on sys.path: projects/)
 import argparse
 import os.path as osp
 
+import _paths  # noqa: F401  (the repository root on sys.path: projects/)
 from mmengine.config import DictAction
 
 import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)
-from projects.synthtown_study.synthtown_study.study import DETECTOR_CONFIGS, TRAIN_VARIANTS, run_study
+from projects.synthtown_study.synthtown_study.study import (
+    DETECTOR_CONFIGS,
+    TRAIN_VARIANTS,
+    run_study,
+)
 
 
 def parse_args(argv=None):
@@ -42,7 +46,7 @@ def parse_args(argv=None):
     p.add_argument('--no-ablation', action='store_true', help='skip the test-time ablations')
     p.add_argument('--workers', type=int, default=2, help='world generation processes')
     p.add_argument('--cfg-options', nargs='+', action=DictAction, default={},
-                   help='knobs for every run, e.g. classes="[car,pedestrian]"')
+                   help='options and shorthands for every run, e.g. classes="[car,pedestrian]"')
     return p.parse_args(argv)
 
 

@@ -5,17 +5,16 @@ predictions, image and BEV, baseline and AsyncDepth side by side) for test sampl
         [--baseline-config CONFIG --baseline-checkpoint CKPT]
         [--index I [I ...]] [--out DIR] [--score-thr 0.3] [--cfg-options k=v ...]
 
-Without checkpoints only Figure 1 is drawn. The config's knobs apply
-(e.g. --cfg-options data_root=work_dirs/demo/data/).
+Without checkpoints only Figure 1 is drawn. --cfg-options takes the
+shorthands too (e.g. --cfg-options data_root=work_dirs/demo/data/).
 """
 import argparse
 import copy
 
-from mmengine.config import Config, DictAction
+from mmengine.config import DictAction
 
 import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)
-from asyncdepth_plugin.engine import load_model
-from asyncdepth_plugin.engine import apply_knobs
+from asyncdepth_plugin.engine import load_config, load_model
 from asyncdepth_plugin.visualization import draw_sample_figures
 
 
@@ -33,10 +32,7 @@ def parse_args(argv=None):
 
 
 def _cfg(path, options):
-    cfg = Config.fromfile(path)
-    if options:
-        cfg.merge_from_dict(copy.deepcopy(options))
-    return apply_knobs(cfg)
+    return load_config(path, copy.deepcopy(options))
 
 
 def main(argv=None):

@@ -1,9 +1,24 @@
-from .knobs import KNOBS, apply_knobs, find_transforms, iter_pipelines
-from .launch import build_runner, parse_test_args, parse_train_args, test_main, train_main
+from .launch import (
+                     build_runner,
+                     load_config,
+                     parse_test_args,
+                     parse_train_args,
+                     test_main,
+                     train_main,
+)
 from .model_loading import default_device, load_model
-from .runner import AsyncDepthRunner
+from .shorthands import (
+                     SHORTHANDS,
+                     apply_shorthands,
+                     check_option_keys,
+                     expand_shorthands,
+                     find_transforms,
+                     iter_pipelines,
+                     split_shorthands,
+)
 from .train_loop import ResumableIterBasedTrainLoop, ResumableSampler
 
-__all__ = ['build_runner', 'parse_train_args', 'parse_test_args', 'train_main', 'test_main',
-           'KNOBS', 'apply_knobs', 'find_transforms', 'iter_pipelines', 'AsyncDepthRunner',
+__all__ = ['build_runner', 'load_config', 'parse_train_args', 'parse_test_args', 'train_main',
+           'test_main', 'SHORTHANDS', 'apply_shorthands', 'expand_shorthands',
+           'split_shorthands', 'check_option_keys', 'find_transforms', 'iter_pipelines',
            'ResumableSampler', 'ResumableIterBasedTrainLoop', 'load_model', 'default_device']

@@ -1,27 +1,33 @@
 """The command lines of ``tools/train.py`` and ``tools/test.py``.
 
 Same flags as mmdet3d's own tools (``--work-dir``, ``--resume``, ``--amp``,
-``--cfg-options``, ``--launcher``, ...), one Runner built from the config. The only
-addition: ``--launcher pytorch`` also works on CPU-only machines (gloo backend, see
-:func:`asyncdepth_plugin.compat.init_cpu_distributed`).
+``--cfg-options``, ``--launcher``, ...), and mmengine's stock Runner built from the
+config. Two additions: ``--cfg-options`` also takes the shorthands of
+:mod:`.shorthands` (expanded to the full paths they stand for; a key that is neither a
+config key nor a shorthand is refused), and ``--launcher pytorch`` also works on CPU-only
+machines (gloo backend, see :func:`asyncdepth_plugin.compat.init_cpu_distributed`).
 """
 import argparse
 import logging
 import os
 import os.path as osp
+from typing import Optional
 
 import torch
 from mmengine.config import Config, DictAction
 from mmengine.logging import print_log
-from mmengine.registry import RUNNERS
 from mmengine.runner import Runner
 
 from ..compat import init_cpu_distributed
+from .shorthands import check_option_keys, expand_shorthands, split_shorthands
 
-__all__ = ['parse_train_args', 'parse_test_args', 'build_runner', 'train_main', 'test_main']
+__all__ = ['parse_train_args', 'parse_test_args', 'load_config', 'build_runner', 'train_main',
+           'test_main']
 
 _CFG_OPTIONS_HELP = ('override settings of the config, key=value pairs merged into it, '
-                     'e.g. train_dataloader.batch_size=4 or key="[a,b]"')
+                     'e.g. train_dataloader.batch_size=4 or key="[a,b]"; the shorthands of '
+                     'docs/experiments.md (num_traversals=2, classes="[car,pedestrian]", ...) '
+                     'expand to the full paths they stand for')
 
 
 def _add_common(parser):
@@ -33,7 +39,7 @@ def _add_common(parser):
     parser.add_argument('--local_rank', '--local-rank', type=int, default=0)
 
 
-def parse_train_args(argv=None):
+def parse_train_args(argv: Optional[list] = None) -> argparse.Namespace:
     """Parse ``tools/train.py`` arguments."""
     parser = argparse.ArgumentParser(description='Train a 3D detector')
     parser.add_argument('config', help='train config file path')
@@ -51,7 +57,7 @@ def parse_train_args(argv=None):
     return args
 
 
-def parse_test_args(argv=None):
+def parse_test_args(argv: Optional[list] = None) -> argparse.Namespace:
     """Parse ``tools/test.py`` arguments."""
     parser = argparse.ArgumentParser(description='Test (and evaluate) a 3D detector')
     parser.add_argument('config', help='test config file path')
@@ -62,13 +68,30 @@ def parse_test_args(argv=None):
     return args
 
 
+def load_config(path: str, cfg_options: Optional[dict] = None) -> Config:
+    """The config at ``path`` with ``--cfg-options`` merged: options at full paths first,
+    then the shorthands, expanded to the full paths they stand for.
+
+    Raises:
+        FileNotFoundError: naming the config.
+        KeyError: a key that is neither a key of the config nor a shorthand (with the
+            closest known names), or a shorthand whose target the config lacks.
+    """
+    if not osp.isfile(path):
+        raise FileNotFoundError(f'config file {path!r} not found')
+    cfg = Config.fromfile(path)
+    short, options = split_shorthands(cfg_options)
+    check_option_keys(cfg, options)
+    if options:
+        cfg.merge_from_dict(options)
+    if short:
+        cfg.merge_from_dict(expand_shorthands(cfg, short), allow_list_keys=True)
+    return cfg
+
+
 def _load_cfg(args):
-    if not osp.isfile(args.config):
-        raise FileNotFoundError(f'config file {args.config!r} not found')
-    cfg = Config.fromfile(args.config)
+    cfg = load_config(args.config, args.cfg_options)
     cfg.launcher = args.launcher
-    if args.cfg_options is not None:
-        cfg.merge_from_dict(args.cfg_options)
     if args.work_dir is not None:
         cfg.work_dir = args.work_dir
     elif cfg.get('work_dir', None) is None:
@@ -106,14 +129,12 @@ def _apply_train_args(cfg, args):
     return cfg
 
 
-def build_runner(cfg):
-    """Build the Runner named by ``cfg.runner_type`` (default: mmengine's Runner)."""
-    if 'runner_type' not in cfg:
-        return Runner.from_cfg(cfg)
-    return RUNNERS.build(cfg)
+def build_runner(cfg: Config) -> Runner:
+    """mmengine's stock Runner for ``cfg`` (``Runner.from_cfg``)."""
+    return Runner.from_cfg(cfg)
 
 
-def train_main(argv=None):
+def train_main(argv: Optional[list] = None) -> Runner:
     """Entry point of ``tools/train.py``."""
     args = parse_train_args(argv)
     cfg = _apply_train_args(_load_cfg(args), args)
@@ -123,7 +144,7 @@ def train_main(argv=None):
     return runner
 
 
-def test_main(argv=None):
+def test_main(argv: Optional[list] = None) -> dict:
     """Entry point of ``tools/test.py``."""
     args = parse_test_args(argv)
     if not osp.isfile(args.checkpoint):

@@ -44,8 +44,8 @@ class AsyncDepthDetMetric(BaseMetric):
 
     Args:
         ann_file (str, optional): Info file (mmdet3d v2 format) of the evaluated split.
-            Leave it unset in configs run by ``AsyncDepthRunner``: it is then the test
-            dataset's own (``data_root`` + ``ann_file``; see ``engine/knobs.py``).
+            The configs write the test dataset's own (``data_root`` + ``ann_file``); the
+            shorthands ``data_root`` and ``test_ann_file`` set both.
         dist_ths (Sequence[float]): Matching thresholds. Defaults to (0.5, 1, 2, 4).
         dist_th_tp (float): Threshold of the TP errors. Defaults to 2.0.
         ranges (Sequence[tuple]): (name, lo, hi) buckets. Defaults to 0-30, 30-50, 0-50.
@@ -198,8 +198,8 @@ class AsyncDepthDetMetric(BaseMetric):
             tuple[list[FrameBoxes], list[FrameBoxes]]: (ground truth, predictions).
         """
         if self.ann_file is None:
-            raise ValueError('AsyncDepthDetMetric: no ann_file. Set it, or build the runner '
-                             "with runner_type='AsyncDepthRunner' (it follows the dataset's)")
+            raise ValueError('AsyncDepthDetMetric: no ann_file. Set it to the test '
+                             "dataset's info file (data_root + ann_file)")
         if not osp.isfile(self.ann_file):
             raise FileNotFoundError(f'info file {self.ann_file!r} not found')
         data = load(self.ann_file)
@@ -249,9 +249,9 @@ class AsyncDepthDetMetric(BaseMetric):
                 f'prediction for frame {token} (sample_idx {idx}): no such frame in the '
                 f"evaluator's ground truth {self.ann_file}"
                 + (f' (its sample {idx} is frame {at})' if at else '') + '. The evaluator '
-                "reads another info file than the test dataset's: leave the evaluator's "
-                "ann_file unset (AsyncDepthRunner sets it to the dataset's) or set both to "
-                'the same file')
+                "reads another info file than the test dataset's: set the evaluator's "
+                "ann_file to the dataset's (the shorthands data_root / test_ann_file set "
+                'both)')
         return match
 
     def compute_metrics(self, results):

@@ -3,14 +3,15 @@ from .data_preprocessor import AsyncDepthDataPreprocessor
 from .depth_featurizer import DepthFeaturizer, DownsampleAverage, encode_depth, pool_traversals
 from .depth_supervision import (
                         DenseDepthHead,
+                        DepthSupervisedFCOSMono3D,
+                        DepthSupervisedSMOKEMono3D,
                         DepthSupervisionMixin,
-                        depth_supervised_detector,
 )
 from .detectors import (
                         AsyncDepthFCOSMono3D,
                         AsyncDepthLSSDetector,
                         AsyncDepthMixin,
-                        asyncdepth_detector,
+                        AsyncDepthSMOKEMono3D,
 )
 from .fusion import FusionConcat
 from .lss_detector import LSSDetector, batch_lidar2img
@@ -19,6 +20,6 @@ from .view_transform import LSSViewTransform
 __all__ = ['DepthFeaturizer', 'DownsampleAverage', 'FusionConcat', 'pool_traversals',
            'encode_depth', 'CompactDepthFeaturizer', 'traversal_statistics',
            'AsyncDepthDataPreprocessor', 'AsyncDepthMixin', 'AsyncDepthFCOSMono3D',
-           'asyncdepth_detector', 'LSSDetector', 'AsyncDepthLSSDetector', 'LSSViewTransform',
+           'AsyncDepthSMOKEMono3D', 'LSSDetector', 'AsyncDepthLSSDetector', 'LSSViewTransform',
            'batch_lidar2img', 'DenseDepthHead', 'DepthSupervisionMixin',
-           'depth_supervised_detector']
+           'DepthSupervisedFCOSMono3D', 'DepthSupervisedSMOKEMono3D']

@@ -18,14 +18,15 @@ import math
 from typing import Dict, List, Optional, Sequence
 
 import torch
+from mmdet3d.models.detectors import FCOSMono3D, SMOKEMono3D
 from mmdet3d.registry import MODELS
 from mmengine.model import BaseModule
 from torch import Tensor, nn
 
 from ..ops import nearest_depth_per_cell
-from .detectors import compose, register_mixin, registered_detector
 
-__all__ = ['DenseDepthHead', 'DepthSupervisionMixin', 'depth_supervised_detector']
+__all__ = ['DenseDepthHead', 'DepthSupervisionMixin', 'DepthSupervisedFCOSMono3D',
+           'DepthSupervisedSMOKEMono3D']
 
 
 @MODELS.register_module()
@@ -101,14 +102,19 @@ class DepthSupervisionMixin:
     the head sees. Prediction is the base detector's, untouched.
 
     Args:
-        depth_supervision (dict): A DenseDepthHead config; ``in_channels`` defaults to the
-            head's (after AsyncDepth widened it to the fused width).
+        depth_supervision (dict, optional): A DenseDepthHead config; ``in_channels``
+            defaults to the head's (after AsyncDepth widened it to the fused width).
+            None (the default): no dense depth loss, the detector as it is.
         **kwargs: The detector's own arguments.
     """
 
-    def __init__(self, depth_supervision: dict, **kwargs):
+    def __init__(self, depth_supervision: Optional[dict] = None, **kwargs) -> None:
         super().__init__(**kwargs)
+        if depth_supervision is None:
+            self.depth_supervision = None
+            return
         cfg = dict(depth_supervision)
+        cfg.setdefault('type', 'DenseDepthHead')
         if cfg.get('in_channels') is None:
             head = getattr(self, 'bbox_head', None)
             if head is None or not hasattr(head, 'in_channels'):
@@ -118,29 +124,26 @@ class DepthSupervisionMixin:
         self.depth_supervision = MODELS.build(cfg)
 
     def loss(self, batch_inputs_dict: dict, batch_data_samples: list) -> dict:
+        if self.depth_supervision is None:
+            return super().loss(batch_inputs_dict, batch_data_samples)
         target = batch_inputs_dict.get('depth_target')
         if target is None:
             raise KeyError('depth supervision needs the depth_target input: add '
                            "RenderDepthTarget before PackAsyncDepthInputs (keys + "
-                           "'depth_target') to the training pipeline, or set the knob "
-                           'depth_supervision (engine/knobs.py), which does both')
+                           "'depth_target') to the training pipeline, or give the "
+                           'shorthand depth_supervision, which does both')
         feats = self.extract_feat(batch_inputs_dict)
         losses = self.bbox_head.loss(feats, batch_data_samples)
         losses.update(self.depth_supervision.loss(feats, target))
         return losses
 
 
-register_mixin('DepthSupervised', DepthSupervisionMixin)
+@MODELS.register_module()
+class DepthSupervisedFCOSMono3D(DepthSupervisionMixin, FCOSMono3D):
+    """The stock FCOS3D with the dense depth loss (the baseline of the depth-supervision
+    ablation)."""
 
 
-@MODELS.register_module(name='DepthSupervisedDetector')
-def depth_supervised_detector(base: str, depth_supervision: dict, **kwargs) -> nn.Module:
-    """Build ``base`` (a registered detector name, e.g. 'FCOSMono3D' or
-    'AsyncDepthFCOSMono3D') with the dense depth loss (:class:`DepthSupervisionMixin`).
-
-    Returns:
-        nn.Module: an instance of ``DepthSupervised<Base>``.
-    """
-    cls = compose(DepthSupervisionMixin, 'DepthSupervised',
-                  registered_detector(base, 'DepthSupervisedDetector'))
-    return cls(depth_supervision=depth_supervision, **kwargs)
+@MODELS.register_module()
+class DepthSupervisedSMOKEMono3D(DepthSupervisionMixin, SMOKEMono3D):
+    """The stock SMOKE with the dense depth loss."""

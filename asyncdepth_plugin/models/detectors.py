@@ -1,19 +1,26 @@
-"""Giving any mmdet3d image detector the AsyncDepth branch, by a mixin.
+"""Giving an mmdet3d image detector the AsyncDepth branch, by a mixin.
 
 ``AsyncDepthMixin.extract_feat`` runs the detector's own feature extractor, the depth
 featurizer on ``past_depth`` / ``past_mask``, and the fusion; the head and losses are the
-detector's, unchanged. A new detector is one line: ``class X(AsyncDepthMixin, Base)``.
-Without writing any class, ``dict(type='AsyncDepthDetector', base='SMOKEMono3D', ...)``
-composes the mixin with any registered detector by config.
+detector's, unchanged. Each supported detector is one registered class defined here:
+``AsyncDepthFCOSMono3D``, ``AsyncDepthSMOKEMono3D`` and ``AsyncDepthLSSDetector``; another
+detector is one line, ``class AsyncDepthX(AsyncDepthMixin, X)``, registered.
+
+The single-stage image detectors also take ``depth_supervision`` (None: off), the dense
+depth loss of :mod:`.depth_supervision` (beyond the paper).
 """
-from mmdet3d.models.detectors import FCOSMono3D
+from typing import Sequence, Tuple
+
+from mmdet3d.models.detectors import FCOSMono3D, SMOKEMono3D
 from mmdet3d.registry import MODELS
 from mmengine.logging import print_log
+from torch import Tensor, nn
 
+from .depth_supervision import DepthSupervisionMixin
 from .lss_detector import LSSDetector
 
-__all__ = ['AsyncDepthMixin', 'AsyncDepthFCOSMono3D', 'AsyncDepthLSSDetector',
-           'asyncdepth_detector', 'compose', 'register_mixin', 'registered_detector']
+__all__ = ['AsyncDepthMixin', 'AsyncDepthFCOSMono3D', 'AsyncDepthSMOKEMono3D',
+           'AsyncDepthLSSDetector']
 
 
 class AsyncDepthMixin:
@@ -33,7 +40,7 @@ class AsyncDepthMixin:
         **kwargs: The detector's own arguments.
     """
 
-    def __init__(self, depth_featurizer: dict, fusion: dict, **kwargs):
+    def __init__(self, depth_featurizer: dict, fusion: dict, **kwargs) -> None:
         featurizer, fuser = MODELS.build(depth_featurizer), MODELS.build(fusion)
         # a base detector names (the config whose in_channels takes the fused width, the
         # config whose out_channels is the image width) in ``fused_input``; LSSDetector:
@@ -44,7 +51,7 @@ class AsyncDepthMixin:
         self.depth_featurizer = featurizer
         self.fusion = fuser
 
-    def extract_feat(self, batch_inputs_dict):
+    def extract_feat(self, batch_inputs_dict: dict) -> Tuple[Tensor, ...]:
         img_feats = super().extract_feat(batch_inputs_dict)
         if 'past_depth' not in batch_inputs_dict:
             raise KeyError('AsyncDepth detectors need past_depth / past_mask inputs: add '
@@ -55,7 +62,8 @@ class AsyncDepthMixin:
         return self.fusion(tuple(img_feats), depth_feats)
 
 
-def _widen_head(kwargs, featurizer, fusion, head_key='bbox_head', neck_key='neck'):
+def _widen_head(kwargs: dict, featurizer: nn.Module, fusion: nn.Module,
+                head_key: str = 'bbox_head', neck_key: str = 'neck') -> dict:
     """``kwargs`` with ``<head_key>.in_channels`` set to the fused width (see the mixin)."""
     head, neck = kwargs.get(head_key), kwargs.get(neck_key)
     depth_c = getattr(featurizer, 'out_channels', None)
@@ -76,8 +84,14 @@ def _widen_head(kwargs, featurizer, fusion, head_key='bbox_head', neck_key='neck
 
 
 @MODELS.register_module()
-class AsyncDepthFCOSMono3D(AsyncDepthMixin, FCOSMono3D):
-    """FCOS3D + AsyncDepth."""
+class AsyncDepthFCOSMono3D(DepthSupervisionMixin, AsyncDepthMixin, FCOSMono3D):
+    """FCOS3D + AsyncDepth (``depth_supervision``: the optional dense depth loss)."""
+
+
+@MODELS.register_module()
+class AsyncDepthSMOKEMono3D(DepthSupervisionMixin, AsyncDepthMixin, SMOKEMono3D):
+    """SMOKE + AsyncDepth: the reuse of the branch on another stock mmdet3d detector
+    (``depth_supervision``: the optional dense depth loss)."""
 
 
 @MODELS.register_module()
@@ -86,63 +100,25 @@ class AsyncDepthLSSDetector(AsyncDepthMixin, LSSDetector):
     depth net (the authors' placement; fusion ``depth_levels=[0]``: the stride-8 level)."""
 
 
-@MODELS.register_module(name='AsyncDepthDetector')
-def asyncdepth_detector(base, depth_featurizer, fusion, **kwargs):
-    """Build ``base`` (a registered detector name) with the AsyncDepth branch.
+def _removed(old: str, new: Sequence[str]):
+    """A registered name of an older version that now only says what replaces it."""
 
-    Args:
-        base (str): Registered detector type, e.g. 'SMOKEMono3D' or 'FCOSMono3D'.
-        depth_featurizer (dict): Depth featurizer config.
-        fusion (dict): Fusion config.
-        **kwargs: The base detector's arguments.
+    def build(*args, **kwargs):
+        raise KeyError(f'model type {old!r} was removed: use one of the registered classes '
+                       f'{", ".join(new)} (with depth_supervision=dict(...) for the dense '
+                       'depth loss). Checkpoints of the old composed classes load into them '
+                       'unchanged (the state-dict keys are the same)')
 
-    Returns:
-        nn.Module: an instance of ``AsyncDepth<Base>`` (AsyncDepthMixin + the base class).
-    """
-    cls = compose(AsyncDepthMixin, 'AsyncDepth', registered_detector(base, 'AsyncDepthDetector'))
-    return cls(depth_featurizer=depth_featurizer, fusion=fusion, **kwargs)
+    build.__name__ = old
+    return build
 
 
-def registered_detector(base: str, who: str) -> type:
-    """The registered detector class named ``base`` (a clear error otherwise)."""
-    cls = MODELS.get(base)
-    if cls is None or not isinstance(cls, type):
-        raise KeyError(f'{who}: base {base!r} is not a registered detector')
-    return cls
-
-
-_COMPOSED = {}
-# the mixins that compose by name prefix: ``<prefix><Base>`` is (mixin, Base)
-_PREFIXES = {}
-
-
-def register_mixin(prefix: str, mixin: type) -> None:
-    """Let ``<prefix><Base>`` name the composition of ``mixin`` with ``Base`` (pickle)."""
-    _PREFIXES[prefix] = mixin
-
-
-def compose(mixin: type, prefix: str, cls: type) -> type:
-    """The class ``<prefix><Base>`` (``mixin`` + ``cls``), made once per pair."""
-    register_mixin(prefix, mixin)
-    if (mixin, cls) not in _COMPOSED:
-        name = f'{prefix}{cls.__name__}'
-        _COMPOSED[(mixin, cls)] = type(name, (mixin, cls),
-                                       {'__module__': __name__, '__qualname__': name})
-    return _COMPOSED[(mixin, cls)]
-
-
-register_mixin('AsyncDepth', AsyncDepthMixin)
-
-
-def __getattr__(name):
-    """Composed classes by name (PEP 562), so that pickle, which stores a class as
-    ``module.name``, finds ``AsyncDepthSMOKEMono3D`` even in a fresh process."""
-    for prefix, mixin in list(_PREFIXES.items()):
-        if name.startswith(prefix) and len(name) > len(prefix):
-            rest = name[len(prefix):]
-            cls = MODELS.get(rest)
-            if not isinstance(cls, type) and rest.startswith(tuple(_PREFIXES)):
-                cls = __getattr__(rest)         # nested compositions
-            if isinstance(cls, type):
-                return compose(mixin, prefix, cls)
-    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+MODELS.register_module(name='AsyncDepthDetector',
+                       module=_removed('AsyncDepthDetector',
+                                       ['AsyncDepthFCOSMono3D', 'AsyncDepthSMOKEMono3D',
+                                        'AsyncDepthLSSDetector']))
+MODELS.register_module(name='DepthSupervisedDetector',
+                       module=_removed('DepthSupervisedDetector',
+                                       ['DepthSupervisedFCOSMono3D',
+                                        'DepthSupervisedSMOKEMono3D',
+                                        'AsyncDepthFCOSMono3D', 'AsyncDepthSMOKEMono3D']))

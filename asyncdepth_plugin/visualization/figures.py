@@ -22,7 +22,7 @@ from mmengine.dataset import pseudo_collate
 
 from ..utils import atomic_write
 
-__all__ = ['draw_depth_overlay', 'draw_detections', 'draw_sample_figures', 'study_figures',
+__all__ = ['draw_depth_overlay', 'draw_detections', 'draw_sample_figures',
            'prepare_sample', 'build_test_dataset']
 
 _EDGES = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5),
@@ -169,7 +169,7 @@ def draw_detections(img: np.ndarray, cam2img: np.ndarray, gt_boxes,
 
 
 def build_test_dataset(cfg: Config):
-    """The config's test dataset (knobs applied by the caller)."""
+    """The config's test dataset (shorthands expanded by the caller)."""
     return DATASETS.build(copy.deepcopy(cfg.test_dataloader.dataset))
 
 
@@ -177,7 +177,7 @@ def prepare_sample(cfg: Config, index: int, dataset=None) -> dict:
     """One sample of the config's test dataset through its pipeline, ready to draw.
 
     Args:
-        cfg: The config (knobs applied).
+        cfg: The config (shorthands expanded).
         index: Sample index in the test dataset.
         dataset: That dataset, when already built (:func:`build_test_dataset`).
 
@@ -226,7 +226,7 @@ def draw_sample_figures(cfg: Config, models: Dict[str, Tuple[Config, torch.nn.Mo
     """Figure 1 for test samples of an AsyncDepth config and, with models, Figure S1.
 
     Args:
-        cfg: An AsyncDepth config (knobs applied) whose test pipeline renders past_depth.
+        cfg: An AsyncDepth config (shorthands expanded) whose test pipeline renders past_depth.
         models: name -> (its config, loaded model); each sample goes through its own
             model's config. Empty: Figure 1 only.
         out_dir: Where ``sample<i>_fig1_depth.png`` / ``sample<i>_figS1_detections.png``

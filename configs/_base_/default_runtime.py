@@ -1,5 +1,4 @@
-# mmdet3d's default runtime (hooks, logging, environment), the plugin imported, and the
-# runner that applies the AsyncDepth knobs after --cfg-options (engine/knobs.py).
+# mmdet3d's default runtime (hooks, logging, environment) with the plugin imported; the
+# stock mmengine Runner builds every config.
 _base_ = ['mmdet3d::_base_/default_runtime.py']
 custom_imports = dict(imports=['asyncdepth_plugin'], allow_failed_imports=False)
-runner_type = 'AsyncDepthRunner'

@@ -7,8 +7,7 @@ _base_ = ['mmdet3d::smoke/smoke_dla34_dlaneck_gn-all_4xb8-6x_kitti-mono3d.py']
 custom_imports = dict(imports=['asyncdepth_plugin'], allow_failed_imports=False)
 
 model = dict(
-    type='AsyncDepthDetector',
-    base='SMOKEMono3D',
+    type='AsyncDepthSMOKEMono3D',
     data_preprocessor=dict(type='AsyncDepthDataPreprocessor'),
     backbone=dict(init_cfg=None),
     depth_featurizer=dict(

@@ -6,31 +6,33 @@ import os.path as osp
 
 import torch
 from conftest import REPO
-from mmdet3d.registry import RUNNERS
 from mmengine.config import Config
+from mmengine.runner import Runner
+
+from asyncdepth_plugin.engine import apply_shorthands
 
 CONFIG = osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_r18-scratch_fpn_head-'
                   'gn_1xb4-3000it_synthtown-lyft-mono3d.py')
 
 
-def runner_of(cfg, work_dir, data_root, **knobs):
-    """The plugin's runner for ``cfg`` on ``data_root`` (knobs as --cfg-options)."""
-    cfg.merge_from_dict(dict(data_root=data_root, **knobs))
+def runner_of(cfg, work_dir, data_root, **shorthands):
+    """The stock runner for ``cfg`` on ``data_root`` (shorthands as --cfg-options)."""
+    cfg = apply_shorthands(cfg, dict(data_root=data_root, **shorthands))
     cfg.work_dir = str(work_dir)
     cfg.train_dataloader.update(batch_size=2, num_workers=0, persistent_workers=False)
     for name in ('val_dataloader', 'test_dataloader'):
         cfg[name].update(num_workers=0, persistent_workers=False)
-    return RUNNERS.build(cfg)
+    return Runner.from_cfg(cfg)
 
 
 def first_training_batch(cfg, work_dir, data_root):
     """The config's model (train-only runner) and its first training batch."""
     cfg.val_dataloader = cfg.test_dataloader = cfg.val_evaluator = cfg.test_evaluator = None
     cfg.val_cfg = cfg.test_cfg = None
-    cfg.merge_from_dict(dict(data_root=data_root))
+    cfg = apply_shorthands(cfg, dict(data_root=data_root))
     cfg.work_dir = str(work_dir)
     cfg.train_dataloader.update(batch_size=2, num_workers=0, persistent_workers=False)
-    runner = RUNNERS.build(cfg)
+    runner = Runner.from_cfg(cfg)
     return runner.model, next(iter(runner.build_dataloader(runner.cfg.train_dataloader)))
 
 

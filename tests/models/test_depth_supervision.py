@@ -1,5 +1,5 @@
 """Dense depth supervision (beyond the paper): the per-cell target, the loss, and the
-knob that gives FCOS3D and FCOS3D + AsyncDepth the loss by config alone."""
+shorthand that gives FCOS3D and FCOS3D + AsyncDepth the loss by config alone."""
 import copy
 import os.path as osp
 import pickle
@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 import torch
 from conftest import REPO
-from mmdet3d.registry import DATASETS, MODELS, RUNNERS
+from mmdet3d.registry import DATASETS, MODELS
 from mmengine.config import Config
 from mmengine.registry import init_default_scope
+from mmengine.runner import Runner
 
-from asyncdepth_plugin.engine import apply_knobs
+from asyncdepth_plugin.engine import apply_shorthands
 from asyncdepth_plugin.models import DenseDepthHead
 from asyncdepth_plugin.ops import nearest_depth_per_cell
 
@@ -60,30 +61,30 @@ def test_levels_out_of_range_are_refused():
         head([torch.zeros(1, 4, 2, 2)] * 2)
 
 
-def test_the_knob_wraps_the_model_and_adds_the_target_to_training_only():
-    cfg = apply_knobs(_with(ASYNCDEPTH, depth_supervision=dict(loss_weight=0.5)))
-    assert cfg.model.type == 'DepthSupervisedDetector'
-    assert cfg.model.base == 'AsyncDepthFCOSMono3D'
+def test_the_shorthand_sets_the_option_and_adds_the_target_to_training_only():
+    cfg = _with(ASYNCDEPTH, depth_supervision=dict(loss_weight=0.5))
+    assert cfg.model.type == 'AsyncDepthFCOSMono3D'                 # an option, no type swap
     assert cfg.model.depth_supervision == dict(type='DenseDepthHead', loss_weight=0.5)
+    # the stock baseline gets the class defined with the loss
+    assert _with(BASELINE, depth_supervision=dict()).model.type == 'DepthSupervisedFCOSMono3D'
     train = [t['type'] for t in cfg.train_dataloader.dataset.pipeline]
     assert train[-2:] == ['RenderDepthTarget', 'PackAsyncDepthInputs']
     assert 'depth_target' in cfg.train_dataloader.dataset.pipeline[-1]['keys']
     assert 'RenderDepthTarget' not in [t['type'] for t in cfg.test_dataloader.dataset.pipeline]
-    again = apply_knobs(copy.deepcopy(cfg))            # applying twice changes nothing
+    again = apply_shorthands(copy.deepcopy(cfg), dict(depth_supervision=dict(loss_weight=0.5)))
+    # applying twice changes nothing
     assert again.model == cfg.model
     assert again.train_dataloader == cfg.train_dataloader
 
 
-def _with(path, **knobs):
-    cfg = Config.fromfile(path)
-    cfg.merge_from_dict(knobs)
-    return cfg
+def _with(path, **shorthands):
+    return apply_shorthands(Config.fromfile(path), shorthands)
 
 
 def test_the_target_is_the_nearest_point_of_the_current_scan_where_syncdepth_has_one(
         lyft_data_root):
-    cfg = apply_knobs(_with(ASYNCDEPTH, data_root=lyft_data_root, sync_depth=True,
-                            depth_supervision=dict()))
+    cfg = _with(ASYNCDEPTH, data_root=lyft_data_root, sync_depth=True,
+                depth_supervision=dict())
     init_default_scope('mmdet3d')
     sample = DATASETS.build(cfg.train_dataloader.dataset)[0]
     target, sync = sample['inputs']['depth_target'], sample['inputs']['past_depth'][0]
@@ -110,14 +111,15 @@ def test_the_target_keeps_the_nearest_of_two_points_on_one_pixel(tmp_path):
 
 @pytest.mark.parametrize('path', [BASELINE, ASYNCDEPTH], ids=['fcos3d', 'asyncdepth'])
 def test_the_dense_loss_trains_the_features_the_head_sees(path, lyft_data_root, tmp_path):
-    cfg = apply_knobs(_with(path, data_root=lyft_data_root, depth_supervision=dict()))
+    cfg = _with(path, data_root=lyft_data_root, depth_supervision=dict())
     cfg.val_dataloader = cfg.test_dataloader = cfg.val_evaluator = cfg.test_evaluator = None
     cfg.val_cfg = cfg.test_cfg = None
     cfg.work_dir = str(tmp_path)
     cfg.train_dataloader.update(batch_size=2, num_workers=0, persistent_workers=False)
-    runner = RUNNERS.build(cfg)
+    runner = Runner.from_cfg(cfg)
     model = runner.model
-    assert type(model).__name__.startswith('DepthSupervised')
+    assert type(model).__name__ == ('AsyncDepthFCOSMono3D' if path == ASYNCDEPTH
+                                    else 'DepthSupervisedFCOSMono3D')
     batch = next(iter(runner.build_dataloader(runner.cfg.train_dataloader)))
     model.train()
     losses = model(**model.data_preprocessor(batch, True), mode='loss')
@@ -133,7 +135,7 @@ def test_the_dense_loss_trains_the_features_the_head_sees(path, lyft_data_root, 
         assert any(n.startswith('depth_featurizer.') for n in grads)
         # the tower sees the fused width (image 64 + depth 32)
         assert model.depth_supervision.tower[0].in_channels == 96
-    # prediction needs no target, and the composed class survives pickling
+    # prediction needs no target, and the class survives pickling
     model.eval()
     with torch.no_grad():
         data = model.data_preprocessor(batch, False)
@@ -143,8 +145,16 @@ def test_the_dense_loss_trains_the_features_the_head_sees(path, lyft_data_root, 
 
 
 def test_a_loss_without_the_target_names_the_fix():
-    cfg = apply_knobs(_with(BASELINE, depth_supervision=dict()))
+    cfg = _with(BASELINE, depth_supervision=dict())
     init_default_scope('mmdet3d')
     model = MODELS.build(cfg.model)
     with pytest.raises(KeyError, match='RenderDepthTarget'):
         model.loss(dict(imgs=torch.zeros(1, 3, 32, 32)), [])
+
+
+def test_the_removed_composing_types_name_their_replacements():
+    init_default_scope('mmdet3d')
+    for old, new in (('AsyncDepthDetector', 'AsyncDepthSMOKEMono3D'),
+                     ('DepthSupervisedDetector', 'DepthSupervisedFCOSMono3D')):
+        with pytest.raises(KeyError, match=new):
+            MODELS.build(dict(type=old, base='SMOKEMono3D'))

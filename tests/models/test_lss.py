@@ -9,15 +9,16 @@ import numpy as np
 import pytest
 import torch
 from conftest import REPO
-from mmdet3d.registry import MODELS, RUNNERS, TRANSFORMS
+from mmdet3d.registry import MODELS, TRANSFORMS
 from mmdet3d.structures import LiDARInstance3DBoxes
 from mmdet3d.utils import register_all_modules
 from mmengine.config import Config
+from mmengine.runner import Runner
 from mmengine.structures import InstanceData
 
 import asyncdepth_plugin  # noqa: F401
-from asyncdepth_plugin.engine import apply_knobs
 from asyncdepth_plugin.datasets.transforms.image_aug import sample_image_aug
+from asyncdepth_plugin.engine import load_config
 from asyncdepth_plugin.ops import bev_cell_index, bev_pool, bev_pool_reference
 from asyncdepth_plugin.structures import compose_lidar2img, lidar_aug_matrix
 
@@ -96,10 +97,8 @@ def test_a_hand_placed_point_lands_in_its_bev_cell_after_image_and_3d_augmentati
     assert bev[0, 0, iy, ix].item() == pytest.approx(1.0, abs=1e-4)
 
 
-def _model(config=BASELINE, **knobs):
-    cfg = Config.fromfile(config)
-    cfg.merge_from_dict(knobs)
-    return MODELS.build(apply_knobs(cfg).model)
+def _model(config=BASELINE):
+    return MODELS.build(Config.fromfile(config).model)
 
 
 def test_centerhead_layout_a_box_at_plus_x_plus_y_stays_there():
@@ -186,15 +185,11 @@ def test_scene_augmentation_moves_everything_and_leaves_the_depth_maps_as_they_w
     assert (plain != moved).float().mean() < 0.01 and (plain > 0).sum() > 100
 
 
-def test_knob_classes_keeps_the_tasks_of_the_detected_classes():
-    cfg = Config.fromfile(BASELINE)
-    cfg.merge_from_dict(dict(classes=['pedestrian', 'car']))
-    tasks = apply_knobs(cfg).model.bbox_head.tasks
+def test_shorthand_classes_keeps_the_tasks_of_the_detected_classes():
+    tasks = load_config(BASELINE, dict(classes=['pedestrian', 'car'])).model.bbox_head.tasks
     assert [t['class_names'] for t in tasks] == [['car'], ['pedestrian']]
-    cfg = Config.fromfile(BASELINE)
-    cfg.merge_from_dict(dict(classes=['tram']))
     with pytest.raises(KeyError, match="\\['tram'\\] are in no task"):
-        apply_knobs(cfg)
+        load_config(BASELINE, dict(classes=['tram']))
 
 
 def test_a_velocity_weight_is_refused():
@@ -207,15 +202,14 @@ def test_a_velocity_weight_is_refused():
 @pytest.mark.parametrize('config', [BASELINE, ASYNCDEPTH], ids=['lss', 'lss-asyncdepth'])
 def test_trains_and_is_evaluated_by_the_metric_through_the_runner(config, lyft_data_root,
                                                                   tmp_path):
-    cfg = Config.fromfile(config)
-    cfg.merge_from_dict(dict(data_root=lyft_data_root, max_iters=2))
+    cfg = load_config(config, dict(data_root=lyft_data_root, max_iters=2))
     cfg.work_dir = str(tmp_path)
     cfg.model.test_cfg.score_threshold = 0.0
     cfg.model.bbox_head.bbox_coder.score_threshold = 0.0
     cfg.train_dataloader.update(batch_size=2, num_workers=0, persistent_workers=False)
     for name in ('val_dataloader', 'test_dataloader'):
         cfg[name].update(num_workers=0, persistent_workers=False)
-    runner = RUNNERS.build(cfg)
+    runner = Runner.from_cfg(cfg)
     runner._val_dataloader['dataset']['indices'] = 2
     before = {n: p.detach().clone() for n, p in runner.model.named_parameters()}
     runner.train()

@@ -31,10 +31,9 @@ def test_smoke_with_asyncdepth_by_config():
     assert heat_a.shape == heat_b.shape and not torch.allclose(heat_a, heat_b)
 
 
-def test_a_composed_detector_survives_pickle_and_deepcopy(tmp_path):
-    """``AsyncDepthDetector`` composes ``AsyncDepthSMOKEMono3D`` at run time; pickle (and
-    so multiprocessing, torch.save of a model) must still find the class, also in a
-    fresh process."""
+def test_the_detector_class_survives_pickle_and_deepcopy(tmp_path):
+    """``AsyncDepthSMOKEMono3D`` is a class defined in a file: pickle (and so
+    multiprocessing, torch.save of a model) finds it, also in a fresh process."""
     import copy
     import pickle
     import subprocess

@@ -130,7 +130,7 @@ class PastTraversalNoise(BaseTransform):
     along a random unit vector with length ~ N(0, sigma_t) and a yaw about the LiDAR z axis
     ~ N(0, sigma_r degrees). Usable at test time and as training augmentation; with both
     sigmas 0 it is the identity (the SynthTown pipelines keep it in place so that the
-    ``past_noise`` knob only sets its values).
+    ``past_noise`` shorthand only sets its values).
 
     Required / modified keys: ``past_points`` (list of (P_t, 3) arrays; replaced, not
     written into). Added key: ``past_noise`` dict(translation (3,), yaw (rad)).

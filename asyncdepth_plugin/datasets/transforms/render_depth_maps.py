@@ -132,7 +132,7 @@ class AsyncDepthRenderer(BaseTransform):
 @TRANSFORMS.register_module()
 class RenderDepthTarget(BaseTransform):
     """The CURRENT LiDAR scan as a depth map of the final image(s), a training target
-    (``depth_supervision``, beyond the paper; docs/experiments.md).
+    (``depth_supervision``, beyond the paper; the shorthand in docs/experiments.md).
 
     The projection is AsyncDepthRenderer's, so target and past maps line up pixel for
     pixel; the rule is the NEAREST point per pixel (what the camera sees, as the

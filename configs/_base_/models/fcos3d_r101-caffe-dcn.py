@@ -3,8 +3,7 @@
 # head with DCN on its last conv, 7-dim boxes (no velocity, no attributes), the authors'
 # stage-1 code weights. Pretrained image backbone: set img_pretrained to a LOCAL copy of
 # detectron2's resnet101_caffe (nothing is downloaded); None trains from scratch.
-# The AsyncDepth branch at the authors' settings (./asyncdepth_branch.py).
-_base_ = ['mmdet3d::_base_/models/fcos3d.py', './asyncdepth_branch.py']
+_base_ = ['mmdet3d::_base_/models/fcos3d.py']
 
 img_pretrained = None
 model = dict(
@@ -19,4 +18,3 @@ model = dict(
                    group_reg_dims=(2, 1, 3, 1), reg_branch=((256, ), ) * 4,
                    bbox_coder=dict(type='FCOS3DBBoxCoder', code_size=7)),
     train_cfg=dict(code_weight=[1.0, 1.0, 0.2, 1.0, 1.0, 1.0, 1.0]))
-

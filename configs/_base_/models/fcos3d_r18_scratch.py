@@ -1,18 +1,17 @@
 # FCOS3D with a ResNet-18 image backbone trained from random init (the CPU-sized
-# SynthTown configs), and its AsyncDepth branch as variables for the AsyncDepth configs.
+# SynthTown configs).
 # Deviations from the stock (pretrained, frozen) FCOS3D settings, each for random init on
 # a CPU (docs/experiments.md):
 # - every stage trains and BN runs in train mode with a learnable affine (frozen BN of a
 #   random network is an identity for ever);
 # - the head's last conv is a plain conv (mmcv's DCNv2 backward is 65 % of a CPU step);
 # - the depth branch trains its BN too, and sees metres / 50 (raw metres, -1 to 90, are
-#   the authors' input to a pretrained, norm-frozen ResNet);
+#   the authors' input to a pretrained, norm-frozen ResNet; ../asyncdepth/depth-branch_scratch.py);
 # - the image FPN and the head are 64 channels wide instead of 256 (halves the CPU step:
 #   0.27 s instead of 0.55 s at 128 x 153, batch 4; docs/experiments.md);
 # - the depth branch's levels are half the head's width (32), the paper's image : depth
-#   ratio (256 : 128); at 128 they outnumbered the image channels 2 : 1 and AsyncDepth lost
-#   near-car AP on a second world (SynthTown study report, "The Lyft layout").
-_base_ = ['mmdet3d::_base_/models/fcos3d.py', './asyncdepth_branch.py']
+#   ratio (256 : 128), in ../asyncdepth/depth-branch_scratch.py.
+_base_ = ['mmdet3d::_base_/models/fcos3d.py']
 
 head_width = 64
 model = dict(
@@ -30,16 +29,3 @@ model = dict(
                    bbox_coder=dict(type='FCOS3DBBoxCoder', code_size=7),
                    dcn_on_last_conv=False),
     train_cfg=dict(code_weight=[1.0, 1.0, 0.2, 1.0, 1.0, 1.0, 1.0]))
-
-# The depth branch (./asyncdepth_branch.py) trained from random init: BN in train mode,
-# metres / 50 as input.
-# the entries' width (the knob depth_channels, None here, overrides it)
-depth_featurizers = dict(
-    learned=dict(backbone=dict(norm_eval=False), depth_encoding='scaled', depth_scale=50.0,
-                 neck=dict(out_channels=head_width // 2)),
-    downsample_average=dict(depth_encoding='scaled', depth_scale=50.0),
-    compact=dict(neck=dict(out_channels=head_width // 2)),
-    compact_stride2=dict(neck=dict(out_channels=head_width // 2)),
-    compact_lite=dict(neck=dict(out_channels=head_width // 2)),
-    compact_lite_s2d=dict(neck=dict(out_channels=head_width // 2)))
-asyncdepth_model = dict(depth_featurizer=depth_featurizers['learned'])

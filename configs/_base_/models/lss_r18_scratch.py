@@ -2,9 +2,8 @@
 # settings (./lss_swin-t.py). ResNet-18 from random init (every stage and BN train) + FPN
 # 64 at stride 8, 59 depth bins of 1 m in [1, 60), 32 BEV channels on 0.8 m cells
 # (downsampled x2 after pooling), a small SECOND [32, 64, 128] + SECONDFPN back to the
-# pooled grid (head at grid / 2). The depth branch trains its BN and sees metres / 50,
-# and is half the image width (32: the paper's 256 : 128), as in the CPU FCOS3D configs
-# (docs/experiments.md).
+# pooled grid (head at grid / 2). Its AsyncDepth branch:
+# ../asyncdepth/depth-branch_scratch.py, as for the CPU FCOS3D configs.
 _base_ = ['./lss_swin-t.py']
 
 img_width = 64
@@ -23,14 +22,3 @@ model = dict(
     bev_neck=dict(in_channels=[32, 64, 128], out_channels=[32, 32, 32],
                   upsample_strides=[1, 2, 4]),
     bbox_head=dict(in_channels=96))
-
-# the entries' width (the knob depth_channels, None here, overrides it)
-depth_featurizers = dict(
-    learned=dict(backbone=dict(norm_eval=False), depth_encoding='scaled', depth_scale=50.0,
-                 neck=dict(out_channels=img_width // 2)),
-    downsample_average=dict(depth_encoding='scaled', depth_scale=50.0),
-    compact=dict(neck=dict(out_channels=img_width // 2)),
-    compact_stride2=dict(neck=dict(out_channels=img_width // 2)),
-    compact_lite=dict(neck=dict(out_channels=img_width // 2)),
-    compact_lite_s2d=dict(neck=dict(out_channels=img_width // 2)))
-asyncdepth_model = dict(depth_featurizer=depth_featurizers['learned'])

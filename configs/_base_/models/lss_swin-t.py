@@ -11,8 +11,6 @@
 # smooth-L1 (beta 1), weight 1.
 # Pretrained Swin-T: a LOCAL checkpoint, model.img_backbone.init_cfg =
 # dict(type='Pretrained', checkpoint=PATH); nothing is downloaded.
-_base_ = ['./asyncdepth_branch.py']
-
 lss_tasks = [dict(num_class=1, class_names=[c]) for c in
              ('car', 'truck', 'bus', 'bicycle', 'pedestrian')]
 model = dict(
@@ -57,8 +55,3 @@ model = dict(
     test_cfg=dict(max_per_img=500, max_pool_nms=False, min_radius=[4, 12, 10, 1, 0.85],
                   score_threshold=0.1, nms_type='rotate', pre_max_size=1000,
                   post_max_size=83, nms_thr=0.2))
-
-# AsyncDepth (./asyncdepth_branch.py: the authors' ResNet-18 + FPN 128 on raw metres):
-# its stride-8 level joins the image features before the depth net (256 + 128 = 384).
-asyncdepth_model = dict(type='AsyncDepthLSSDetector',
-                        fusion=dict(type='FusionConcat', depth_levels=[0]))

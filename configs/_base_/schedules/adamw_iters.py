@@ -1,9 +1,9 @@
 # Iteration-based AdamW for training from random init on a CPU: linear warm-up, then
 # cosine decay to the end; checkpoints every 500 iterations (a killed run resumes with
 # --resume, by position: with the datasets' ResumableSampler nothing already trained on is
-# loaded again, engine/train_loop.py). The knob max_iters sets the length, and the cosine
+# loaded again, engine/train_loop.py). The shorthand max_iters sets the length, and the cosine
 # follows it.
-# On the plugin's default runtime (mmdet3d's, the plugin imported, AsyncDepthRunner).
+# On the plugin's default runtime (mmdet3d's, with the plugin imported).
 _base_ = ['../default_runtime.py']
 
 max_iters = 3000

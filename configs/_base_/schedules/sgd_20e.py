@@ -1,7 +1,7 @@
 # The authors' FCOS3D stage 1: SGD lr 0.002 (4 GPUs x 2 samples), 500-iteration warm-up,
 # steps at epochs 10 and 15, 20 epochs. Stage 2: load_from the stage-1 run, code_weight all
 # 1, lr 0.001, 20 epochs.
-# On the plugin's default runtime (mmdet3d's, the plugin imported, AsyncDepthRunner).
+# On the plugin's default runtime (mmdet3d's, with the plugin imported).
 _base_ = ['../default_runtime.py']
 
 train_cfg = dict(type='EpochBasedTrainLoop', max_epochs=20, val_interval=5)

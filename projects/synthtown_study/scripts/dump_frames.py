@@ -1,19 +1,23 @@
 """Run a checkpoint on every STRIDE-th test frame; pickle (gts, preds, classes).
 Usage: CONFIG CKPT STRIDE OUT.pkl key=val ..."""
-import copy, pickle, sys
+import copy
+import pickle
+import sys
+
 import torch
-from tqdm import tqdm
-import asyncdepth_plugin  # noqa: F401
-from mmengine.config import Config, DictAction
+from mmengine.config import DictAction
 from mmengine.evaluator import Evaluator
 from mmengine.runner import Runner
-from asyncdepth_plugin.engine import apply_knobs
-from asyncdepth_plugin.engine import load_model, frame_subset
+from tqdm import tqdm
+
+import asyncdepth_plugin  # noqa: F401
+from asyncdepth_plugin.engine import load_config, load_model
+from projects.synthtown_study.synthtown_study.evaluate import frame_subset
+
 config, ckpt, stride, out, *opts = sys.argv[1:]
 stride = int(stride)
-cfg = Config.fromfile(config)
-cfg.merge_from_dict({k: DictAction._parse_iterable(v) for k, v in (o.split('=', 1) for o in opts)})
-apply_knobs(cfg)
+cfg = load_config(config, {k: DictAction._parse_iterable(v)
+                           for k, v in (o.split('=', 1) for o in opts)})
 model = load_model(cfg, ckpt).eval()
 lc = copy.deepcopy(cfg.test_dataloader); lc.update(persistent_workers=False)
 if stride > 1:

@@ -2,8 +2,11 @@
 Car predictions of score >= S at 30-50 m, by what lies within 4 m (the loosest matching
 threshold), in this order: an evaluated car at 30-50 m; a car the evaluation leaves out
 (no LiDAR point); a car of another range; an object of another class; nothing."""
-import pickle, sys
+import pickle
+import sys
+
 import numpy as np
+
 S = 0.4
 for arg in sys.argv[1:]:
     label, path = arg.split('=', 1)

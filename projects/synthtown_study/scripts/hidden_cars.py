@@ -4,12 +4,15 @@ per annotated car in front of cam0 (centre projects into the image, 0-60 m), the
 rays that hit it (the scan's own ray cast, before dropout), the points the recorded scan
 counts in its box, and the cam0 pixels that see it. Usage: SEED STRIDE"""
 import sys
+
 import numpy as np
 from tqdm import tqdm
+
 from asyncdepth_plugin.synthetic.presets import get_preset
-from asyncdepth_plugin.synthetic.world import SynthTown
+from asyncdepth_plugin.synthetic.sensors import _pixel_rays, scan_lidar
 from asyncdepth_plugin.synthetic.simulate import count_points_in_boxes
-from asyncdepth_plugin.synthetic.sensors import scan_lidar, _pixel_rays
+from asyncdepth_plugin.synthetic.world import SynthTown
+
 seed, stride = int(sys.argv[1]), int(sys.argv[2])
 preset = get_preset('study')
 w = SynthTown(seed, preset, 'ithaca365')

@@ -1,6 +1,9 @@
 """Re-evaluate dumped frames with another min_gt_points. Usage: MIN LABEL=frames.pkl ..."""
-import pickle, sys
+import pickle
+import sys
+
 from asyncdepth_plugin.evaluation.detection_eval import evaluate_detections
+
 mn = int(sys.argv[1])
 for arg in sys.argv[2:]:
     label, path = arg.split('=', 1)

@@ -3,11 +3,14 @@ Per model: car AP (mean over thresholds) 0-30 / 30-50 / 0-50; the 0-50 AP when t
 of predictions at 30-50 m are multiplied by alpha (alpha=1: as evaluated); and, at the
 2 m threshold in the 0-50 pool, the precision of near / far predictions among the top
 scores."""
-import pickle, sys
+import pickle
+import sys
+
 import numpy as np
 from nuscenes.eval.detection.algo import calc_ap
+
+from asyncdepth_plugin.evaluation.accumulate import _greedy_match, accumulate_class
 from asyncdepth_plugin.evaluation.detection_eval import _class_arrays
-from asyncdepth_plugin.evaluation.accumulate import accumulate_class, _greedy_match
 
 ALPHAS = (0.25, 0.5, 0.75, 1.0, 1.5, 2.0)
 for arg in sys.argv[1:]:

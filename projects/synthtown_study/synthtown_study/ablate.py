@@ -9,20 +9,19 @@ setting (noise 0 / 0 at the default N_max) are evaluated once.
 
 Outputs: ``OUT/ablation.md`` (two tables) and ``OUT/ablation.json`` (the rows).
 """
-import copy
 import hashlib
 import os
 import os.path as osp
 from dataclasses import asdict, dataclass
 from typing import List, Optional, Sequence
 
-from mmengine.config import Config
 from tqdm import tqdm
 
-from .comparison import comparison_rows, format_comparison, load_metrics
+from asyncdepth_plugin.engine import apply_shorthands, find_transforms, load_config, load_model
 from asyncdepth_plugin.utils import atomic_write, dump_atomic
+
+from .comparison import comparison_rows, format_comparison, load_metrics
 from .evaluate import evaluate_model
-from asyncdepth_plugin.engine import apply_knobs, load_model
 
 __all__ = ['AblationCell', 'default_cells', 'run_ablation']
 
@@ -72,16 +71,20 @@ def _signature(checkpoint, cfg, max_samples, frame_stride):
 
 
 def _default_n(cfg):
-    n = cfg.get('test_num_traversals')
-    return int(cfg.get('num_traversals', 5) if n is None else n)
+    """The number of past traversals the config's test pipeline loads."""
+    steps = find_transforms(cfg, 'LoadPastTraversals', 'test')
+    if not steps:
+        raise KeyError('the test pipeline has no LoadPastTraversals step; the ablations '
+                       'need an AsyncDepth config')
+    return int(steps[0]['num_traversals'])
 
 
 def _cell_cfg(cfg, cell, seed):
-    c = copy.deepcopy(cfg)
+    short = dict(past_noise=dict(sigma_t=float(cell.sigma_t), sigma_r=float(cell.sigma_r),
+                                 seed=seed))
     if cell.num_traversals is not None:
-        c.test_num_traversals = int(cell.num_traversals)
-    c.past_noise = dict(sigma_t=float(cell.sigma_t), sigma_r=float(cell.sigma_r), seed=seed)
-    return apply_knobs(c)
+        short['test_num_traversals'] = int(cell.num_traversals)
+    return apply_shorthands(cfg, short)
 
 
 def run_ablation(config: str, checkpoint: str, out_dir: str,
@@ -92,12 +95,13 @@ def run_ablation(config: str, checkpoint: str, out_dir: str,
     """Evaluate ``checkpoint`` under every cell and write the tables.
 
     Args:
-        config: An AsyncDepth config (its knobs ``test_num_traversals`` and ``past_noise``
-            are set per cell).
+        config: An AsyncDepth config (the shorthands ``test_num_traversals`` and
+            ``past_noise`` are set per cell).
         checkpoint: The trained weights.
         out_dir: Output folder (created; cells already in it are reused when they were
             made from the same checkpoint and data).
-        cfg_options: Overrides merged into the config first (as ``--cfg-options``).
+        cfg_options: Overrides merged into the config first (as ``--cfg-options``,
+            shorthands included).
         cells: Default :func:`default_cells`.
         seed: Seed of the noise draws (the same for every model).
         max_samples: Evaluate the first samples only.
@@ -111,15 +115,13 @@ def run_ablation(config: str, checkpoint: str, out_dir: str,
     """
     if not osp.isfile(config):
         raise FileNotFoundError(f'config {config!r} not found')
-    cfg = Config.fromfile(config)
-    if cfg_options:
-        cfg.merge_from_dict(cfg_options)
+    cfg = load_config(config, cfg_options)
     if not any(t.get('type') == 'PastTraversalNoise'
                for t in (cfg.test_dataloader.dataset.get('pipeline') or [])):
         raise KeyError(f'{config}: the test pipeline has no PastTraversalNoise step; '
                        'the ablations need an AsyncDepth config')
     cells = list(default_cells() if cells is None else cells)
-    base = apply_knobs(copy.deepcopy(cfg))
+    base = cfg
     default_n = _default_n(base)
     sig = _signature(checkpoint, base, max_samples, frame_stride)
     cell_dir = osp.join(out_dir, 'cells')

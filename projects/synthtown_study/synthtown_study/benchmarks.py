@@ -159,7 +159,7 @@ def bench_featurizer(config, img_hw=(96, 128), num_traversals=5, repeats=5, thre
     (features + head, no box decoding or NMS) of one image of ``img_hw`` with
     ``num_traversals`` depth maps, best of ``repeats`` after a warm-up, and reads the
     process's peak resident memory. ``featurizer`` picks a depth branch of the config's
-    ``depth_featurizers`` (the knob ``depth_featurizer_type``; default the config's).
+    ``depth_featurizers`` (the shorthand ``depth_featurizer_type``; default the config's).
 
     Returns:
         dict: ``with`` / ``without`` (``ms``, ``model_mb`` resident after building,
@@ -185,7 +185,7 @@ def _resident_mb():
 
 def _child_model_cfg(config, threads, featurizer=None):
     """In a benchmark's child process: register the plugin, set the threads, and return
-    the model config of ``config`` after the knobs (``featurizer``: the knob
+    the model config of ``config`` (``featurizer``: the shorthand
     ``depth_featurizer_type``)."""
     import warnings
     warnings.filterwarnings('ignore', message='pkg_resources is deprecated')
@@ -193,14 +193,13 @@ def _child_model_cfg(config, threads, featurizer=None):
     from mmengine.config import Config
 
     import asyncdepth_plugin  # noqa: F401  (registers the plugin in the child)
-    from asyncdepth_plugin.engine import apply_knobs
+    from asyncdepth_plugin.engine import apply_shorthands
 
     register_all_modules(init_default_scope=True)
     torch.set_num_threads(threads)
     cfg = Config.fromfile(config)
-    if featurizer is not None:
-        cfg.depth_featurizer_type = featurizer
-    return copy.deepcopy(apply_knobs(cfg).model)
+    short = {} if featurizer is None else dict(depth_featurizer_type=featurizer)
+    return copy.deepcopy(apply_shorthands(cfg, short).model)
 
 
 def _featurizer_variant(config, variant, img_hw, num_traversals, repeats, threads,
@@ -251,13 +250,12 @@ def bench_pipeline(config, data_root, num_samples=120, batch_size=4, threads=2, 
     from mmengine.config import Config
     from mmengine.dataset import pseudo_collate
 
-    from asyncdepth_plugin.engine import apply_knobs
+    from asyncdepth_plugin.engine import apply_shorthands
     register_all_modules(init_default_scope=True)
-    cfg = Config.fromfile(config)
-    cfg.data_root = data_root.rstrip('/') + '/'
+    short = dict(data_root=data_root.rstrip('/') + '/')
     if featurizer is not None:
-        cfg.depth_featurizer_type = featurizer
-    apply_knobs(cfg)
+        short['depth_featurizer_type'] = featurizer
+    cfg = apply_shorthands(Config.fromfile(config), short)
     order = np.random.default_rng(seed)
 
     def build(pipeline, cache_mb=None):

@@ -1,8 +1,9 @@
 """Evaluating one trained model under several test-time settings without a Runner per run.
 
-The model is built and loaded once (``asyncdepth_plugin.engine.load_model``); :func:`evaluate_model` builds the
-config's test dataloader and evaluator (knobs applied by the caller) and runs what
-mmengine's TestLoop runs (``test_step``, ``process``, ``evaluate``), with a progress bar.
+The model is built and loaded once (``asyncdepth_plugin.engine.load_model``);
+:func:`evaluate_model` builds the config's test dataloader and evaluator (shorthands
+already expanded) and runs what mmengine's TestLoop runs (``test_step``, ``process``,
+``evaluate``), with a progress bar.
 """
 import copy
 import os.path as osp
@@ -44,7 +45,7 @@ def evaluate_model(model: torch.nn.Module, cfg: Config, out_dir: str, method: st
 
     Args:
         model: A loaded model (:func:`load_model`).
-        cfg: The config, knobs already applied (its ``test_evaluator.ann_file`` set).
+        cfg: The config, shorthands already expanded (its ``test_evaluator.ann_file`` set).
         out_dir: Where the metric writes metrics.json / metrics.md / curves.
         method: Row label of the metric's tables.
         max_samples: Evaluate the first samples only (tests; in monocular mode pass a

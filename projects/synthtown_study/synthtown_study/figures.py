@@ -1,10 +1,9 @@
 """The study's pictures of a trained baseline / AsyncDepth pair: Figure 1 and Figure S1."""
-import copy
 from typing import List, Optional, Sequence
 
 from mmengine.config import Config
 
-from asyncdepth_plugin.engine import apply_knobs, load_model
+from asyncdepth_plugin.engine import load_model
 from asyncdepth_plugin.visualization import draw_sample_figures
 
 __all__ = ['study_figures']
@@ -18,7 +17,6 @@ def study_figures(base_cfg: Config, ad_cfg: Config, base_ckpt: str, ad_ckpt: str
     Returns:
         list[str]: The written PNGs.
     """
-    base_cfg, ad_cfg = (apply_knobs(copy.deepcopy(c)) for c in (base_cfg, ad_cfg))
     models = dict(baseline=(base_cfg, load_model(base_cfg, base_ckpt)),
                   AsyncDepth=(ad_cfg, load_model(ad_cfg, ad_ckpt)))
     return draw_sample_figures(ad_cfg, models, out_dir, indices=indices, num=num)

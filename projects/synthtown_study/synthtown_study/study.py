@@ -21,18 +21,17 @@ import os
 import os.path as osp
 from typing import Dict, Optional, Sequence
 
-from mmengine.config import Config
 from mmengine.logging import print_log
 
 from asyncdepth_plugin.datasets.converters import create_ithaca365, create_lyft
-from .comparison import comparison_rows, format_comparison, gain_summary, load_metrics
+from asyncdepth_plugin.engine import build_runner, load_config, load_model
 from asyncdepth_plugin.synthetic import generate_dataset, get_preset
 from asyncdepth_plugin.utils import atomic_write, dump_atomic
-from .figures import study_figures
+
 from .ablate import run_ablation
+from .comparison import comparison_rows, format_comparison, gain_summary, load_metrics
 from .evaluate import evaluate_model
-from asyncdepth_plugin.engine import apply_knobs, load_model
-from asyncdepth_plugin.engine import build_runner
+from .figures import study_figures
 
 __all__ = ['DETECTOR_CONFIGS', 'TRAIN_VARIANTS', 'run_study', 'study_paths']
 
@@ -48,7 +47,7 @@ DETECTOR_CONFIGS = {
 # detectors whose samples the Figure 1 / S1 pictures can draw (monocular samples)
 FIGURE_DETECTORS = ('fcos3d', )
 
-# train-time variants of the AsyncDepth run: name -> knob overrides (Table V and beyond)
+# train-time variants of the AsyncDepth run: name -> shorthand overrides (Table V and beyond)
 TRAIN_VARIANTS = {
     'down-avg': dict(depth_featurizer_type='downsample_average'),
     'max-pool': dict(depth_pool='max'),
@@ -96,11 +95,10 @@ class _Stages:
 
 
 def _run_cfg(config, paths, iters, overrides, seed):
-    cfg = Config.fromfile(config)
-    cfg.merge_from_dict(dict(overrides))
-    cfg.data_root = paths['data'] + '/'
+    options = dict(overrides, data_root=paths['data'] + '/')
     if iters is not None:
-        cfg.max_iters = int(iters)
+        options['max_iters'] = int(iters)
+    cfg = load_config(config, options)
     cfg.randomness = dict(seed=seed)
     return cfg
 
@@ -135,7 +133,6 @@ def _evaluate(name, cfg, ckpt, paths, stages, max_samples, frame_stride, progres
     subset = dict(max_samples=max_samples, frame_stride=frame_stride)
     if info is not None and info.get('checkpoint') == ckpt and info.get('subset') == subset:
         return load_metrics(osp.join(out, 'metrics.json'))
-    cfg = apply_knobs(copy.deepcopy(cfg))
     res = evaluate_model(load_model(cfg, ckpt), cfg, out, method=name,
                          max_samples=max_samples, frame_stride=frame_stride,
                          progress=progress)
@@ -158,7 +155,7 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
         fmt: 'lyft' (held-out region) or 'ithaca365' (held-out dates).
         seed: World seed.
         detectors: Keys of :data:`DETECTOR_CONFIGS`.
-        iters: Training iterations (the knob ``max_iters``); default the configs'.
+        iters: Training iterations (the shorthand ``max_iters``); default the configs'.
         variants: Keys of :data:`TRAIN_VARIANTS`, trained and evaluated as extra rows.
         train_seed: Seed of every training run (the same for all).
         max_eval_samples: Evaluate and ablate on the first samples only (tests).
@@ -166,7 +163,7 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
         ablation_cells: Cells for :func:`run_ablation` (default: the paper's grid; an
             empty list skips the ablations).
         options: Knobs / overrides merged into every run's config (as ``--cfg-options``),
-            e.g. ``dict(classes=['car', 'pedestrian'])``; AsyncDepth knobs act on the
+            e.g. ``dict(classes=['car', 'pedestrian'])``; AsyncDepth shorthands act on the
             AsyncDepth runs only.
         figures: Number of test samples drawn as Figure 1 / S1 (0: none; monocular
             detectors only, ``FIGURE_DETECTORS``).

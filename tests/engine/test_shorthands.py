@@ -1,4 +1,5 @@
-"""Every ablation knob, given as --cfg-options would give it, reaches what is built."""
+"""Every command-line shorthand, given as --cfg-options would give it, reaches what is
+built, and gives the same config as its values written at their full paths."""
 import argparse
 import os.path as osp
 
@@ -6,25 +7,28 @@ import pytest
 import torch
 from conftest import REPO
 from mmcv.transforms import Compose
-from mmdet3d.registry import DATASETS, METRICS, MODELS, RUNNERS
+from mmdet3d.registry import DATASETS, METRICS, MODELS
 from mmengine.config import Config, DictAction
 from mmengine.registry import init_default_scope
+from mmengine.runner import Runner
 
-from asyncdepth_plugin.engine import apply_knobs
+from asyncdepth_plugin.engine import SHORTHANDS, expand_shorthands, load_config
 
 NAME = 'r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'
 BASELINE = osp.join(REPO, 'configs', 'fcos3d', 'fcos3d_' + NAME)
 ASYNCDEPTH = osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_' + NAME)
 
 
-def load(path, *options):
-    """The config as tools/train.py sees it after ``--cfg-options OPTIONS``, knobs applied."""
+def parse(*options):
+    """``--cfg-options OPTIONS`` as tools/train.py parses them."""
     parser = argparse.ArgumentParser()
     parser.add_argument('--cfg-options', nargs='+', action=DictAction)
-    cfg = Config.fromfile(path)
-    if options:
-        cfg.merge_from_dict(parser.parse_args(['--cfg-options', *options]).cfg_options)
-    return apply_knobs(cfg)
+    return parser.parse_args(['--cfg-options', *options]).cfg_options if options else None
+
+
+def load(path, *options):
+    """The config as tools/train.py sees it after ``--cfg-options OPTIONS``."""
+    return load_config(path, parse(*options))
 
 
 def transforms(cfg, loader, type_name):
@@ -67,11 +71,6 @@ def test_data_root_and_info_files_reach_datasets_and_evaluators(prepared_lyft, t
     for name in ('val_evaluator', 'test_evaluator'):
         metric = METRICS.build(cfg[name])
         assert metric.ann_file == test.ann_file
-    # an evaluator pointing at another file is refused before anything runs
-    cfg = Config.fromfile(ASYNCDEPTH)
-    cfg.test_evaluator = dict(type='AsyncDepthDetMetric', ann_file='other/infos.pkl')
-    with pytest.raises(ValueError, match='other frames'):
-        apply_knobs(cfg)
 
 
 # the CPU configs: image FPN 64 wide, depth branch 32 (the paper's 2 : 1)
@@ -109,7 +108,7 @@ def test_depth_channels_sets_the_branch_width_and_the_head_follows(kind):
                                     past_depth=torch.full((1, 5, 64, 96), 20.0),
                                     past_mask=torch.ones(1, 5, dtype=torch.bool)))
     assert [f.shape[1] for f in feats] == [192] * 5
-    # the entry in the config is not edited: another build without the knob has the CPU
+    # the entry in the config is not edited: another build without the shorthand has the CPU
     # configs' width (half the image FPN's 64)
     assert MODELS.build(load(ASYNCDEPTH, f'depth_featurizer_type={kind}').model
                         ).depth_featurizer.out_channels == 32
@@ -145,7 +144,7 @@ def test_noise_and_sync_depth():
     cfg = load(ASYNCDEPTH, 'past_depth_reduce=nearest')
     for loader in ('train_dataloader', 'test_dataloader'):
         assert transforms(cfg, loader, 'AsyncDepthRenderer')[0].reduce == 'nearest'
-    # as the model's depth-branch knobs: nothing to change on a baseline (study options)
+    # as the depth-branch shorthands of the model: nothing to change on a baseline (study options)
     for rule in ('farthest', 'nearest'):
         cfg = load(BASELINE, f'past_depth_reduce={rule}')
         assert cfg.train_dataloader == load(BASELINE).train_dataloader
@@ -178,14 +177,14 @@ def test_max_iters_moves_the_schedule():
     assert cosine.end == 800 and cosine.T_max == 800
 
 
-def test_runner_applies_knobs_before_building(lyft_data_root, tmp_path):
-    """mmdet3d's own tools build the runner from runner_type: the knobs are applied there,
-    and the config dumped into the work dir is the one that ran."""
-    cfg = Config.fromfile(ASYNCDEPTH)
-    cfg.merge_from_dict({'data_root': lyft_data_root, 'num_traversals': 3, 'max_iters': 1})
+def test_the_stock_runner_runs_the_expanded_config(lyft_data_root, tmp_path):
+    """The shorthands are expanded before the stock Runner is built, and the config dumped
+    into the work dir is the one that ran."""
+    cfg = load_config(ASYNCDEPTH, {'data_root': lyft_data_root, 'num_traversals': 3,
+                                   'max_iters': 1})
     cfg.work_dir = str(tmp_path / 'work')
-    runner = RUNNERS.build(cfg)
-    assert type(runner).__name__ == 'AsyncDepthRunner'
+    runner = Runner.from_cfg(cfg)
+    assert type(runner) is Runner
     loader = runner.build_dataloader(runner.cfg.train_dataloader)
     batch = next(iter(loader))
     assert batch['inputs']['past_depth'][0].shape[0] == 3
@@ -201,6 +200,89 @@ def test_min_train_lidar_pts_reaches_the_training_dataset_only():
     assert 'min_lidar_pts' not in load(ASYNCDEPTH).train_dataloader.dataset
     cfg = Config.fromfile(BASELINE)
     cfg.train_dataloader.dataset.type = 'NuScenesDataset'       # has no such argument
-    cfg.min_train_lidar_pts = 1
     with pytest.raises(KeyError, match='NuScenesDataset'):
-        apply_knobs(cfg)
+        expand_shorthands(cfg, dict(min_train_lidar_pts=1))
+
+
+def test_a_typo_on_the_command_line_is_refused_with_the_closest_name():
+    with pytest.raises(KeyError, match="did you mean 'test_num_traversals'"):
+        load(ASYNCDEPTH, 'test_num_traversal=0')
+    with pytest.raises(KeyError, match="did you mean 'train_dataloader'"):
+        load(ASYNCDEPTH, 'train_dataloder.batch_size=2')
+    assert load(ASYNCDEPTH, 'train_dataloader.batch_size=3').train_dataloader.batch_size == 3
+
+
+def _steps(cfg, loader, type_name):
+    """Indices of the ``type_name`` steps of a dataloader's pipeline."""
+    return [i for i, t in enumerate(cfg[loader].dataset.pipeline) if t.type == type_name]
+
+
+def _at_full_paths(path, write):
+    """The config with values written at their full paths by ``write(cfg, at)``, where
+    ``at(loader, type_name)`` is the list of pipeline-step paths of that type."""
+    cfg = Config.fromfile(path)
+    options = {}
+
+    def at(loader, type_name):
+        return [f'{loader}.dataset.pipeline.{i}' for i in _steps(cfg, loader, type_name)]
+
+    write(options, at)
+    cfg.merge_from_dict(options, allow_list_keys=True)
+    return cfg
+
+
+LOADERS = ('train_dataloader', 'val_dataloader', 'test_dataloader')
+EQUIVALENT = {
+    'num_traversals=2': lambda o, at: o.update(
+        {'num_traversals': 2, **{f'{p}.num_traversals': 2 for loader in LOADERS
+                                 for p in at(loader, 'LoadPastTraversals')}}),
+    'test_num_traversals=1': lambda o, at: o.update(
+        {f'{p}.num_traversals': 1 for loader in LOADERS[1:]
+         for p in at(loader, 'LoadPastTraversals')}),
+    'past_noise.sigma_t=0.2': lambda o, at: o.update(
+        {f'{p}.{k}': v for loader in LOADERS[1:] for p in at(loader, 'PastTraversalNoise')
+         for k, v in dict(sigma_t=0.2).items()}),
+    'sync_depth=True': lambda o, at: o.update(
+        {f'{p}.sync': True for loader in LOADERS for p in at(loader, 'AsyncDepthRenderer')}),
+    'past_depth_reduce=nearest': lambda o, at: o.update(
+        {f'{p}.reduce': 'nearest' for loader in LOADERS
+         for p in at(loader, 'AsyncDepthRenderer')}),
+    'data_root=/elsewhere/': lambda o, at: o.update(
+        {**{f'{loader}.dataset.data_root': '/elsewhere/' for loader in LOADERS},
+         'data_root': '/elsewhere/',
+         'test_evaluator.ann_file': '/elsewhere/lyft-resplit/lyft_infos_test.pkl',
+         'val_evaluator.ann_file': '/elsewhere/lyft-resplit/lyft_infos_test.pkl'}),
+    'max_iters=800': lambda o, at: o.update(
+        {'max_iters': 800, 'train_cfg.max_iters': 800, 'train_cfg.val_interval': 800,
+         'param_scheduler.1.end': 800, 'param_scheduler.1.T_max': 800}),
+    'depth_channels=128': lambda o, at: o.update(
+        {'depth_channels': 128, 'model.depth_featurizer.neck.out_channels': 128}),
+    'depth_pool=max': lambda o, at: o.update({'model.depth_featurizer.pool': 'max'}),
+    'min_train_lidar_pts=1': lambda o, at: o.update(
+        {'train_dataloader.dataset.min_lidar_pts': 1}),
+    'classes=[car,pedestrian]': lambda o, at: o.update(
+        {'classes': ['car', 'pedestrian'], 'model.bbox_head.num_classes': 2,
+         **{f'{loader}.dataset.metainfo.classes': ('car', 'pedestrian')
+            for loader in LOADERS}}),
+}
+
+
+@pytest.mark.parametrize('option', sorted(EQUIVALENT))
+def test_a_shorthand_gives_the_config_of_its_full_paths(option, tmp_path):
+    """The dumped config of a shorthand equals the one with its values written at their
+    full paths (so a shorthand is only a short way to write them)."""
+    short = load(ASYNCDEPTH, option)
+    full = _at_full_paths(ASYNCDEPTH, EQUIVALENT[option])
+    assert short.to_dict() == full.to_dict()
+    short.dump(str(tmp_path / 'short.py'))
+    full.dump(str(tmp_path / 'full.py'))
+    assert (tmp_path / 'short.py').read_text() == (tmp_path / 'full.py').read_text()
+    assert short.to_dict() != Config.fromfile(ASYNCDEPTH).to_dict()     # it did change
+
+
+def test_every_shorthand_is_listed_with_what_it_sets():
+    """The table of shorthands (the docs list it) names every one the tools accept."""
+    doc = open(osp.join(REPO, 'docs', 'experiments.md')).read()
+    missing = [k for k in SHORTHANDS if f'`{k}`' not in doc]
+    assert not missing, f'shorthands missing from docs/experiments.md: {missing}'
+

@@ -1,9 +1,11 @@
-# The AsyncDepth depth branch at the authors' settings, as variables for the AsyncDepth
-# configs (model = {{_base_.asyncdepth_model}}): ResNet-18 (1 input channel, norm_eval as
-# the authors) + FPN 128 on each traversal's raw-metre depth map, mean over traversals,
-# concatenated per level. depth_featurizers holds every variant; the knob
-# depth_featurizer_type picks one, depth_pool and depth_featurizer_init set it up.
-# With the authors' resnet18_v1c checkpoint (a LOCAL file): depth_featurizer_init = PATH
+# The AsyncDepth depth branch at the authors' settings, for the AsyncDepth configs
+# (model = dict(_base_.depth_branch, type='AsyncDepth...')): ResNet-18 (1 input channel,
+# norm_eval as the authors) + FPN 128 on each traversal's raw-metre depth map, mean over
+# traversals, concatenated per level. depth_featurizers holds every variant of the
+# ablations; the shorthand depth_featurizer_type picks one, depth_pool, depth_channels and
+# depth_featurizer_init set it up (docs/experiments.md).
+# With the authors' resnet18_v1c checkpoint (a LOCAL file):
+# model.depth_featurizer.backbone.init_cfg = dict(type='Pretrained', checkpoint=PATH)
 # (the deep-stem conv1/bn1 stay random, layers 1-4 load).
 depth_backbone = dict(type='mmdet.ResNet', depth=18, in_channels=1, num_stages=4,
                       out_indices=(0, 1, 2, 3), style='pytorch', norm_eval=True,
@@ -48,10 +50,7 @@ depth_featurizers = dict(
                           neck=dict(compact_fpn, in_channels=[16, 32, 64, 128],
                                     start_level=0)),
 )
-depth_featurizer_type = 'learned'
-depth_channels = None      # the neck width of the chosen entry (128, the authors')
-depth_pool = 'mean'
-depth_featurizer_init = None
-asyncdepth_model = dict(type='AsyncDepthFCOSMono3D',
-                        depth_featurizer=depth_featurizers['learned'],
-                        fusion=dict(type='FusionConcat'))
+depth_branch = dict(depth_featurizer=depth_featurizers['learned'],
+                    fusion=dict(type='FusionConcat'))
+# Lift-Splat: the stride-8 level joins the image features before the depth net
+lss_fusion = dict(type='FusionConcat', depth_levels=[0])

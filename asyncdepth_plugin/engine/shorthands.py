@@ -1,0 +1,426 @@
+"""Command-line shorthands: one short name per ablation, expanded to full config paths.
+
+A config on disk is the run: nothing rewrites it between loading and building, and the
+plugin's configs build with mmengine's stock ``Runner``. mmengine resolves a config's
+variables when it parses the file, so one setting (the number of past traversals, say)
+lives at several paths of the parsed config (each ``LoadPastTraversals`` step). A
+shorthand such as ``--cfg-options num_traversals=2`` names the setting once;
+:func:`expand_shorthands` turns it into the ``--cfg-options`` at full paths that a user
+could have written (``train_dataloader.dataset.pipeline.2.num_traversals=2``, ...), and
+the tools merge those like any other option. So the dumped config is the same as with
+the values written at their full paths (a test checks each shorthand).
+
+The table of shorthands is :data:`SHORTHANDS` (docs/experiments.md lists it). A
+command-line key that is neither a key of the config nor a shorthand is refused, with the
+closest known name (:func:`check_option_keys`).
+"""
+import copy
+import difflib
+import os.path as osp
+from typing import Any, Dict, Iterator, List, Optional, Tuple
+
+from mmengine.config import Config, ConfigDict
+
+from ..ops import REDUCTIONS
+
+__all__ = ['SHORTHANDS', 'expand_shorthands', 'apply_shorthands', 'split_shorthands',
+           'check_option_keys', 'iter_pipelines', 'find_transforms']
+
+SHORTHANDS = {
+    'data_root': 'data_root of every dataloader; the evaluators follow their dataset',
+    'raw_prefix': 'folder of the raw dataset below data_root (images and LiDAR files)',
+    'train_ann_file': 'info file of the training dataset (relative to data_root)',
+    'test_ann_file': 'info file of the val / test datasets (relative to data_root)',
+    'min_train_lidar_pts': 'training targets with fewer LiDAR points in their keyframe scan '
+                           'are dropped (the training datasets\' min_lidar_pts; 0: all, '
+                           'mmdet3d\'s rule; 1: those the evaluation counts)',
+    'classes': 'the detected and evaluated classes (a subset of the info files\'); the '
+               'head\'s num_classes follows',
+    'num_traversals': 'past traversals at training (LoadPastTraversals; 0 = none, masked); '
+                      'also at test time unless test_num_traversals is set',
+    'test_num_traversals': 'past traversals at val / test time (the paper\'s N_max)',
+    'depth_pool': "pooling over traversals: 'mean' or 'max'",
+    'depth_featurizer_type': "a key of depth_featurizers ('learned', 'downsample_average', "
+                             "'compact', 'compact_stride2', 'compact_lite', "
+                             "'compact_lite_s2d'); the fusion and head widths follow",
+    'depth_channels': "width of the depth branch's levels (its neck's out_channels; None: "
+                      "the entry's own: 128 at the authors' settings, 32 in the CPU "
+                      "configs); the fusion and head widths follow",
+    'depth_featurizer_init': 'None (random) or a LOCAL checkpoint for the depth backbone',
+    'past_noise': 'test-time localisation noise: dict(sigma_t=m, sigma_r=deg, seed=int)',
+    'train_past_noise': 'training localisation noise (augmentation), same keys',
+    'sync_depth': 'True: render the current LiDAR scan instead (the SyncDepth oracle)',
+    'past_depth_reduce': "the point a depth map keeps where several share a pixel: "
+                         "'farthest' (the paper's) or 'nearest' (beyond the paper)",
+    'max_iters': 'training length; schedulers ending at the old length end at the new one',
+    'depth_supervision': 'None, or a DenseDepthHead config (e.g. dict(loss_weight=1.0)): '
+                         'train with the current LiDAR scan as a dense depth target of the '
+                         'features the head sees (beyond the paper; training pipelines '
+                         'only, nothing changes at test time)',
+}
+
+_TRAIN_LOADERS = ('train_dataloader', )
+_TEST_LOADERS = ('val_dataloader', 'test_dataloader')
+_EVALUATORS = {'val_dataloader': 'val_evaluator', 'test_dataloader': 'test_evaluator'}
+
+
+def _datasets(loader: dict) -> Iterator[dict]:
+    """The dataset config of a dataloader and those wrapped in it (RepeatDataset, ...)."""
+    ds = loader.get('dataset') if isinstance(loader, dict) else None
+    while isinstance(ds, dict):
+        yield ds
+        for inner in ds.get('datasets', []) or []:
+            yield from _datasets(dict(dataset=inner))
+        ds = ds.get('dataset')
+
+
+def iter_pipelines(cfg: Config, which: str = 'all') -> Iterator[List[dict]]:
+    """The pipelines (lists of transform configs) of the dataloaders.
+
+    Args:
+        cfg (Config): The config.
+        which (str): 'train', 'test' (val and test) or 'all'.
+    """
+    names = dict(train=_TRAIN_LOADERS, test=_TEST_LOADERS,
+                 all=_TRAIN_LOADERS + _TEST_LOADERS)[which]
+    for name in names:
+        for ds in _datasets(cfg.get(name) or {}):
+            if isinstance(ds.get('pipeline'), list):
+                yield ds['pipeline']
+
+
+def find_transforms(cfg: Config, type_name: str, which: str = 'all') -> List[dict]:
+    """Every transform config of type ``type_name`` in the chosen pipelines."""
+    return [t for p in iter_pipelines(cfg, which) for t in p
+            if isinstance(t, dict) and t.get('type') == type_name]
+
+
+def _require(found: list, knob: str, what: str, which: str) -> list:
+    if not found:
+        raise KeyError(f'shorthand {knob!r}: the {which} pipelines have no {what}; this '
+                       'config has no AsyncDepth branch there')
+    return found
+
+
+def _noise(value, knob):
+    value = dict(value or {})
+    unknown = set(value) - {'sigma_t', 'sigma_r', 'seed'}
+    if unknown:
+        raise KeyError(f'shorthand {knob!r}: unknown keys {sorted(unknown)} (sigma_t, sigma_r, '
+                       'seed)')
+    return value
+
+
+def _ann_path(ds: dict) -> Optional[str]:
+    ann = ds.get('ann_file')
+    if ann is None:
+        return None
+    root = ds.get('data_root') or ''
+    return ann if osp.isabs(ann) or not root else osp.join(root, ann)
+
+
+def _leaf_datasets(loader):
+    """The datasets that read an info file (not wrappers such as RepeatDataset)."""
+    return [ds for ds in _datasets(loader or {}) if 'ann_file' in ds]
+
+
+def _is_past_traversal_dataset(type_) -> bool:
+    """Whether a dataset config's ``type`` (name or class) is a PastTraversalDataset."""
+    from mmdet3d.registry import DATASETS
+
+    from ..datasets import PastTraversalDataset
+    cls = type_ if isinstance(type_, type) else DATASETS.get(str(type_))
+    return cls is not None and issubclass(cls, PastTraversalDataset)
+
+
+def _apply_data(cfg, v):
+    for name in _TRAIN_LOADERS + _TEST_LOADERS:
+        for ds in _leaf_datasets(cfg.get(name)):
+            if v.get('data_root') is not None:
+                ds['data_root'] = v['data_root']
+            if v.get('raw_prefix') is not None:
+                ds['data_prefix'] = dict(pts=v['raw_prefix'], img=v['raw_prefix'])
+            key = 'train_ann_file' if name in _TRAIN_LOADERS else 'test_ann_file'
+            if v.get(key) is not None:
+                ds['ann_file'] = v[key]
+            if v.get('classes') is not None:
+                ds.setdefault('metainfo', {})['classes'] = tuple(v['classes'])
+            if name in _TRAIN_LOADERS and v.get('min_train_lidar_pts') is not None:
+                if not _is_past_traversal_dataset(ds.get('type')):
+                    raise KeyError(f'shorthand min_train_lidar_pts: the training dataset '
+                                   f'{ds.get("type")!r} has no min_lidar_pts (a '
+                                   'PastTraversalDataset subclass has)')
+                ds['min_lidar_pts'] = int(v['min_train_lidar_pts'])
+    if v.get('data_root') is None and v.get('test_ann_file') is None:
+        return
+    for loader, ev_name in _EVALUATORS.items():
+        ev, ds = cfg.get(ev_name), next(iter(_leaf_datasets(cfg.get(loader))), None)
+        if isinstance(ev, dict) and ev.get('type') == 'AsyncDepthDetMetric' and ds is not None:
+            ev['ann_file'] = _ann_path(ds)          # the metric scores its dataset's frames
+
+
+def _apply_traversals(cfg, v):
+    train_n = v.get('num_traversals')
+    test_n = v.get('test_num_traversals')
+    test_n = train_n if test_n is None else test_n
+    if train_n is not None:
+        for t in find_transforms(cfg, 'LoadPastTraversals', 'train'):
+            t['num_traversals'] = int(train_n)
+    if test_n is not None:
+        for t in find_transforms(cfg, 'LoadPastTraversals', 'test'):
+            t['num_traversals'] = int(test_n)
+    for knob, which in (('train_past_noise', 'train'), ('past_noise', 'test')):
+        if v.get(knob) is None:
+            continue
+        value = _noise(v[knob], knob)
+        found = find_transforms(cfg, 'PastTraversalNoise', which)
+        if not found and not (value.get('sigma_t') or value.get('sigma_r')):
+            continue
+        for t in _require(found, knob, 'PastTraversalNoise', which):
+            t.update(value)
+    if v.get('sync_depth') is not None:
+        found = find_transforms(cfg, 'AsyncDepthRenderer')
+        if v['sync_depth']:
+            _require(found, 'sync_depth', 'AsyncDepthRenderer', 'train / test')
+        for t in found:
+            t['sync'] = bool(v['sync_depth'])
+    if v.get('past_depth_reduce') is not None:
+        if v['past_depth_reduce'] not in REDUCTIONS:
+            raise ValueError(f'past_depth_reduce must be one of {sorted(REDUCTIONS)}, got '
+                             f'{v["past_depth_reduce"]!r}')
+        # like the depth-branch shorthands of the model, a no-op on a config without the branch
+        # (a study applies its options to the baseline too)
+        for t in find_transforms(cfg, 'AsyncDepthRenderer'):
+            t['reduce'] = str(v['past_depth_reduce'])
+
+
+def _apply_model(cfg, v):
+    model = cfg.get('model')
+    head = model.get('bbox_head') if isinstance(model, dict) else None
+    if v.get('classes') is not None and isinstance(head, dict) and 'num_classes' in head:
+        head['num_classes'] = len(v['classes'])
+    if v.get('classes') is not None and isinstance(head, dict) and 'tasks' in head:
+        # CenterHead: each task keeps its classes that are detected, in the shorthand's order
+        keep = list(v['classes'])
+        tasks = [dict(num_class=len(names), class_names=names) for names in
+                 ([c for c in keep if c in t['class_names']] for t in head['tasks']) if names]
+        missing = [c for c in keep if not any(c in t['class_names'] for t in tasks)]
+        if missing:
+            raise KeyError(f'shorthand classes: {missing} are in no task of the CenterHead')
+        head['tasks'] = tasks
+    if not isinstance(model, dict) or 'depth_featurizer' not in model:
+        return
+    kind = v.get('depth_featurizer_type')
+    if kind is not None:
+        table = cfg.get('depth_featurizers') or {}
+        if kind not in table:
+            raise KeyError(f'shorthand depth_featurizer_type={kind!r}: not a key of this config\'s '
+                           f'depth_featurizers ({", ".join(table) or "none defined"})')
+        model['depth_featurizer'] = copy.deepcopy(table[kind])
+    feat = model['depth_featurizer']
+    if v.get('depth_pool') is not None and 'pool' in feat:
+        feat['pool'] = v['depth_pool']
+    if v.get('depth_channels') is not None:
+        if not isinstance(feat.get('neck'), dict):
+            raise KeyError(f'shorthand depth_channels: the depth featurizer {feat.get("type")!r} '
+                           'has no neck whose width it could set')
+        feat['neck']['out_channels'] = int(v['depth_channels'])
+    if 'depth_featurizer_init' in v and isinstance(feat.get('backbone'), dict):
+        path = v['depth_featurizer_init']
+        if path is not None and not osp.isfile(path):
+            raise FileNotFoundError(f'shorthand depth_featurizer_init: no checkpoint at {path!r} '
+                                    '(a local file; nothing is downloaded)')
+        feat['backbone']['init_cfg'] = (None if path is None else
+                                        dict(type='Pretrained', checkpoint=path))
+
+
+def _apply_schedule(cfg, v):
+    n = v.get('max_iters')
+    loop = cfg.get('train_cfg')
+    if n is None or not isinstance(loop, dict) or 'max_iters' not in loop:
+        return
+    old, n = loop['max_iters'], int(n)
+    loop['max_iters'] = n
+    if loop.get('val_interval') is not None and (loop['val_interval'] == old
+                                                 or loop['val_interval'] > n):
+        loop['val_interval'] = n                 # validate at the end, as before
+    scheds = cfg.get('param_scheduler') or []
+    for s in scheds if isinstance(scheds, list) else [scheds]:
+        if s.get('by_epoch', True) or s.get('end') != old:
+            continue
+        s['end'] = n
+        if 'T_max' in s:
+            s['T_max'] = n - s.get('begin', 0)
+
+
+# the stock single-stage detectors and their class with the dense depth loss
+_DEPTH_SUPERVISED = {'FCOSMono3D': 'DepthSupervisedFCOSMono3D',
+                     'SMOKEMono3D': 'DepthSupervisedSMOKEMono3D'}
+_WITH_DEPTH_SUPERVISION = ('AsyncDepthFCOSMono3D', 'AsyncDepthSMOKEMono3D',
+                           'DepthSupervisedFCOSMono3D', 'DepthSupervisedSMOKEMono3D')
+
+
+def _apply_supervision(cfg, v):
+    value = v.get('depth_supervision')
+    if value is None or value is False:             # dict() / True: on, the defaults
+        return
+    value = {} if value is True else dict(value)
+    model = cfg.get('model')
+    mtype = model.get('type') if isinstance(model, dict) else None
+    if mtype in _DEPTH_SUPERVISED:
+        model['type'] = _DEPTH_SUPERVISED[mtype]
+    elif mtype not in _WITH_DEPTH_SUPERVISION:
+        raise KeyError(f'shorthand depth_supervision: model type {mtype!r} has no dense '
+                       f'depth loss (types that have: {", ".join(_WITH_DEPTH_SUPERVISION)}; '
+                       f'stock ones that get it: {", ".join(_DEPTH_SUPERVISED)})')
+    model['depth_supervision'] = dict(dict(model.get('depth_supervision') or {},
+                                           type='DenseDepthHead'), **value)
+    pre = model.get('data_preprocessor') or {}
+    if pre.get('type') != 'AsyncDepthDataPreprocessor':
+        raise KeyError('shorthand depth_supervision: the data preprocessor must be '
+                       f'AsyncDepthDataPreprocessor (it pads the target), not {pre.get("type")!r}')
+    pipelines = list(iter_pipelines(cfg, 'train'))
+    _require(pipelines, 'depth_supervision', 'pipeline', 'train')
+    for pipe in pipelines:
+        packs = [i for i, t in enumerate(pipe) if t.get('type') == 'PackAsyncDepthInputs']
+        if not packs:
+            raise KeyError('shorthand depth_supervision: a training pipeline without '
+                           'PackAsyncDepthInputs (it packs the target)')
+        pack = pipe[packs[-1]]
+        if not any(t.get('type') == 'RenderDepthTarget' for t in pipe):
+            pipe.insert(packs[-1], dict(type='RenderDepthTarget'))
+        if 'depth_target' not in pack['keys']:
+            pack['keys'] = list(pack['keys']) + ['depth_target']
+
+
+def _apply_all(cfg, values):
+    _apply_data(cfg, values)
+    _apply_traversals(cfg, values)
+    _apply_model(cfg, values)
+    _apply_supervision(cfg, values)
+    _apply_schedule(cfg, values)
+
+
+def _plain(obj):
+    """Plain dicts and lists (ConfigDict -> dict), for comparing and dumping."""
+    if isinstance(obj, dict):
+        return {k: _plain(x) for k, x in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return type(obj)(_plain(x) for x in obj) if isinstance(obj, list) else \
+            tuple(_plain(x) for x in obj)
+    return obj
+
+
+def _diff(old: Any, new: Any, path: str, out: Dict[str, Any]) -> None:
+    """The full-path assignments that turn ``old`` into ``new`` (into ``out``)."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        if set(old) - set(new):                     # keys removed: replace the whole dict
+            out[path] = dict(_plain(new), _delete_=True)
+            return
+        for k in new:
+            sub = f'{path}.{k}' if path else str(k)
+            if k not in old:
+                out[sub] = _plain(new[k])
+            elif _plain(old[k]) != _plain(new[k]):
+                _diff(old[k], new[k], sub, out)
+        return
+    if (isinstance(old, list) and isinstance(new, list) and len(old) == len(new)
+            and all(isinstance(a, dict) and isinstance(b, dict) for a, b in zip(old, new))):
+        for i, (a, b) in enumerate(zip(old, new)):
+            if _plain(a) != _plain(b):
+                _diff(a, b, f'{path}.{i}', out)
+        return
+    # a dict where there was none (or another type) replaces it whole
+    out[path] = dict(_plain(new), _delete_=True) if isinstance(new, dict) else _plain(new)
+
+
+def split_shorthands(options: Optional[dict]) -> Tuple[dict, dict]:
+    """``options`` (``--cfg-options``) split into (shorthands, options at full paths).
+
+    A dotted key below a shorthand (``past_noise.sigma_t=0.2``) sets that key of it.
+    """
+    options = dict(options or {})
+    short: Dict[str, Any] = {}
+    for key in list(options):
+        top, _, rest = str(key).partition('.')
+        if top not in SHORTHANDS:
+            continue
+        value = options.pop(key)
+        if not rest:
+            short[top] = value
+            continue
+        node = short.setdefault(top, {})
+        if not isinstance(node, dict):
+            raise KeyError(f'--cfg-options {key!r}: {top!r} is given as a value and by keys')
+        *parents, leaf = rest.split('.')
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = value
+    return short, options
+
+
+def expand_shorthands(cfg: Config, shorthands: dict) -> Dict[str, Any]:
+    """The ``--cfg-options`` at full paths that the shorthands stand for, in ``cfg``.
+
+    Args:
+        cfg (Config): A parsed config (other overrides merged).
+        shorthands (dict): Keys of :data:`SHORTHANDS` and their values.
+
+    Returns:
+        dict: Full key paths (list items by index, ``a.b.0.c``) and values, to merge with
+        ``cfg.merge_from_dict(..., allow_list_keys=True)``; a dict that loses keys comes
+        whole, with ``_delete_=True``. A top-level key of the same name as the shorthand,
+        where the config has one, is set too.
+
+    Raises:
+        KeyError: an unknown shorthand, or one whose target this config lacks (e.g. noise
+            without a PastTraversalNoise step), or an unknown featurizer type.
+    """
+    unknown = sorted(set(shorthands) - set(SHORTHANDS))
+    if unknown:
+        raise KeyError(f'unknown shorthands {unknown}; known: {sorted(SHORTHANDS)}')
+    old = _plain(cfg.to_dict() if isinstance(cfg, Config) else dict(cfg))
+    new = copy.deepcopy(old)
+    _apply_all(new, shorthands)
+    for k, value in shorthands.items():
+        if k in new:
+            new[k] = _plain(value)
+    out: Dict[str, Any] = {}
+    _diff(old, new, '', out)
+    return out
+
+
+def apply_shorthands(cfg: Config, shorthands: Optional[dict] = None) -> Config:
+    """A copy of ``cfg`` with the shorthands' full-path options merged.
+
+    Args:
+        cfg (Config): A parsed config.
+        shorthands (dict, optional): Keys of :data:`SHORTHANDS` and their values.
+
+    Returns:
+        Config: a new config; ``cfg`` is left as it is.
+    """
+    if not isinstance(cfg, (Config, ConfigDict, dict)):
+        raise TypeError(f'apply_shorthands needs a Config, got {type(cfg).__name__}')
+    out = copy.deepcopy(cfg if isinstance(cfg, Config) else Config(dict(cfg)))
+    if shorthands:
+        out.merge_from_dict(expand_shorthands(out, shorthands), allow_list_keys=True)
+    return out
+
+
+def check_option_keys(cfg: Config, options: Optional[dict]) -> None:
+    """Refuse a command-line key whose first part is neither a key of ``cfg`` nor a
+    shorthand (a typo would otherwise add an unused top-level key and change nothing).
+
+    Raises:
+        KeyError: naming the key and the closest known names.
+    """
+    known = set(cfg.keys()) | set(SHORTHANDS)
+    for key in options or {}:
+        top = str(key).split('.')[0]
+        if top in known:
+            continue
+        close = difflib.get_close_matches(top, sorted(known), n=3, cutoff=0.6)
+        hint = f'; did you mean {" or ".join(repr(c) for c in close)}?' if close else ''
+        raise KeyError(f'--cfg-options {key!r}: {top!r} is neither a key of the config nor '
+                       f'a shorthand ({", ".join(sorted(SHORTHANDS))}){hint}')

@@ -1,0 +1,12 @@
+# The past traversals of the AsyncDepth pipelines: up to 5 (the paper's N_max), drawn at
+# random among the sample's traversals in training and the first (best-ranked) ones at
+# test; localisation noise off (the shorthands past_noise / train_past_noise set it);
+# depth maps rendered from them after the image augmentation (each pixel keeps its
+# farthest point, -1 where empty). An AsyncDepth config puts past_* after its baseline's
+# load_* steps and render after its aug_* steps.
+num_traversals = 5
+past_train = [dict(type='LoadPastTraversals', num_traversals=num_traversals, select='random'),
+              dict(type='PastTraversalNoise', sigma_t=0.0, sigma_r=0.0, seed=None)]
+past_test = [dict(type='LoadPastTraversals', num_traversals=num_traversals, select='first'),
+             dict(type='PastTraversalNoise', sigma_t=0.0, sigma_r=0.0, seed=0)]
+render = [dict(type='AsyncDepthRenderer', sync=False)]
