@@ -8,12 +8,16 @@ Pure torch (``index_add_`` over a flattened ``(b, y, x)`` index): differentiable
 deterministic on CPU, any device, no custom op. BEVFusion's CUDA ``bev_pool`` computes the
 same sum.
 """
+from typing import Sequence, Tuple
+
 import torch
+from torch import Tensor
 
 __all__ = ['bev_pool', 'bev_pool_reference', 'bev_cell_index']
 
 
-def bev_cell_index(xyz: torch.Tensor, pc_range, cell_size):
+def bev_cell_index(xyz: Tensor, pc_range: Sequence[float],
+                   cell_size: Sequence[float]) -> Tuple[Tensor, Tensor, Tensor]:
     """Integer BEV cells of points, and which points fall inside the range.
 
     Args:
@@ -37,8 +41,8 @@ def bev_cell_index(xyz: torch.Tensor, pc_range, cell_size):
     return ix.nan_to_num(-1).long(), iy.nan_to_num(-1).long(), inside
 
 
-def bev_pool(feats: torch.Tensor, batch_idx: torch.Tensor, ix: torch.Tensor,
-             iy: torch.Tensor, batch_size: int, grid_yx) -> torch.Tensor:
+def bev_pool(feats: Tensor, batch_idx: Tensor, ix: Tensor, iy: Tensor, batch_size: int,
+             grid_yx: Tuple[int, int]) -> Tensor:
     """Sum point features into BEV cells.
 
     Args:
@@ -63,7 +67,8 @@ def bev_pool(feats: torch.Tensor, batch_idx: torch.Tensor, ix: torch.Tensor,
     return out.view(batch_size, ny, nx, c).permute(0, 3, 1, 2).contiguous()
 
 
-def bev_pool_reference(feats, batch_idx, ix, iy, batch_size, grid_yx):
+def bev_pool_reference(feats: Tensor, batch_idx: Tensor, ix: Tensor, iy: Tensor,
+                       batch_size: int, grid_yx: Tuple[int, int]) -> Tensor:
     """:func:`bev_pool` by a Python loop over points (for tests and benchmarks only)."""
     ny, nx = int(grid_yx[0]), int(grid_yx[1])
     out = feats.new_zeros(batch_size, feats.shape[1], ny, nx)

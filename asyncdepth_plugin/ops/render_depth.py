@@ -35,6 +35,7 @@ from typing import Tuple
 
 import torch
 import torch.nn.functional as F
+from torch import Tensor
 
 __all__ = ['render_depth', 'nearest_depth_per_cell', 'EMPTY_DEPTH', 'CHUNK',
            'REDUCTIONS']
@@ -46,8 +47,9 @@ _EXACT_FLOAT_INDEX = 2**24   # flat indices below this are exact in float32
 REDUCTIONS = {'farthest': 'amax', 'nearest': 'amin'}     # per-pixel rule -> scatter_reduce
 
 
-def render_depth(points, lidar2img, img_hw, min_depth=1e-5, chunk_size=CHUNK,
-                 reduce='farthest'):
+def render_depth(points: Tensor, lidar2img: Tensor, img_hw: Tuple[int, int],
+                 min_depth: float = 1e-5, chunk_size: int = CHUNK,
+                 reduce: str = 'farthest') -> Tensor:
     """Depth maps of ``points`` in every camera (the farthest point per pixel by default).
 
     Args:
@@ -106,7 +108,7 @@ def render_depth(points, lidar2img, img_hw, min_depth=1e-5, chunk_size=CHUNK,
     return out
 
 
-def nearest_depth_per_cell(depth: torch.Tensor, grid_hw: Tuple[int, int]) -> torch.Tensor:
+def nearest_depth_per_cell(depth: Tensor, grid_hw: Tuple[int, int]) -> Tensor:
     """The nearest valid depth of each cell of a (h, w) grid laid over the maps.
 
     Args:

@@ -21,12 +21,13 @@ instead) is :func:`image_aug_matrix`.
 from typing import Optional, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ['as_matrix4', 'pixel_map', 'hflip_map', 'projective_pixel_map',
            'lidar_aug_matrix', 'image_aug_matrix']
 
 
-def as_matrix4(m) -> np.ndarray:
+def as_matrix4(m: ArrayLike) -> np.ndarray:
     """``m`` ((3, 3), (3, 4) or (4, 4)) as a float64 (4, 4), padded with the identity."""
     m = np.asarray(m, np.float64)
     if m.ndim != 2 or m.shape[0] > 4 or m.shape[1] > 4:
@@ -36,7 +37,7 @@ def as_matrix4(m) -> np.ndarray:
     return out
 
 
-def pixel_map(linear, shift) -> np.ndarray:
+def pixel_map(linear: ArrayLike, shift: ArrayLike) -> np.ndarray:
     """(4, 4) on ``[u z, v z, z, 1]`` of the pixel map ``p -> linear @ p + shift``."""
     m = np.eye(4)
     m[:2, :2], m[:2, 2] = linear, shift
@@ -48,7 +49,7 @@ def hflip_map(width: float) -> np.ndarray:
     return pixel_map(np.diag([-1.0, 1.0]), [width, 0.0])
 
 
-def projective_pixel_map(img_aug_matrix) -> np.ndarray:
+def projective_pixel_map(img_aug_matrix: ArrayLike) -> np.ndarray:
     """An ``img_aug_matrix`` (on ``[u, v, d, 1]``) as the same map on ``[u z, v z, z, 1]``
     (composable with ``cam2img``).
 

@@ -12,11 +12,12 @@
 
 Shapes: N boxes, D >= 7 box dims.
 """
-from typing import Sequence, Tuple
+from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
 import torch
 from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes, LiDARInstance3DBoxes
+from numpy.typing import ArrayLike
 
 __all__ = ['enough_lidar_points', 'transform_lidar_boxes', 'annotation_to_box', 'box_to_annotation',
            'lidar_boxes_to_camera', 'camera_boxes_to_lidar']
@@ -34,7 +35,7 @@ def annotation_to_box(translation: Sequence[float], size_wlh: Sequence[float],
 
 
 def box_to_annotation(bottom: Sequence[float], size_lwh: Sequence[float],
-                      rotation=None) -> Tuple[list, list]:
+                      rotation: Optional[ArrayLike] = None) -> Tuple[list, list]:
     """(centre, (w, l, h)) of a box given by its bottom centre and (l, w, h): the centre is
     h/2 above the bottom along the box's own up axis (``rotation[:, 2]``; the frame's z
     when no (3, 3) ``rotation`` is given), so a tilted box keeps its true centre."""
@@ -44,7 +45,8 @@ def box_to_annotation(bottom: Sequence[float], size_lwh: Sequence[float],
     return [float(v) for v in centre], [w, l, h]
 
 
-def lidar_boxes_to_camera(boxes, lidar2cam) -> CameraInstance3DBoxes:
+def lidar_boxes_to_camera(boxes: Union[np.ndarray, LiDARInstance3DBoxes],
+                          lidar2cam: ArrayLike) -> CameraInstance3DBoxes:
     """LiDAR-layout boxes (array (N, >=7) or LiDARInstance3DBoxes) in a camera's frame.
 
     ``correct_yaw``: mmdet3d otherwise ignores the rotation of ``lidar2cam`` for the yaw
@@ -56,7 +58,8 @@ def lidar_boxes_to_camera(boxes, lidar2cam) -> CameraInstance3DBoxes:
     return boxes.convert_to(Box3DMode.CAM, rt_mat=rt, correct_yaw=True)
 
 
-def camera_boxes_to_lidar(boxes_cam: CameraInstance3DBoxes, cam2lidar) -> LiDARInstance3DBoxes:
+def camera_boxes_to_lidar(boxes_cam: CameraInstance3DBoxes,
+                          cam2lidar: ArrayLike) -> LiDARInstance3DBoxes:
     """Camera-frame boxes in a z-up frame (LiDAR or ego: ``cam2lidar`` is cam-to-that),
     7 dims (extra dims such as velocity are dropped); ``correct_yaw`` as above."""
     rt = torch.as_tensor(np.asarray(cam2lidar), dtype=boxes_cam.tensor.dtype,
@@ -65,7 +68,8 @@ def camera_boxes_to_lidar(boxes_cam: CameraInstance3DBoxes, cam2lidar) -> LiDARI
     return seven.convert_to(Box3DMode.LIDAR, rt_mat=rt, correct_yaw=True)
 
 
-def transform_lidar_boxes(boxes, src2dst, length_axes=None):
+def transform_lidar_boxes(boxes: np.ndarray, src2dst: np.ndarray,
+                          length_axes: Optional[np.ndarray] = None) -> np.ndarray:
     """Express boxes given in frame ``src`` in frame ``dst``.
 
     The gravity centre (the annotated centre: the bottom centre + h/2 along src's z) is
@@ -107,7 +111,7 @@ def transform_lidar_boxes(boxes, src2dst, length_axes=None):
     return out
 
 
-def enough_lidar_points(num_pts, min_pts: int) -> np.ndarray:
+def enough_lidar_points(num_pts: ArrayLike, min_pts: int) -> np.ndarray:
     """Which boxes count, by their LiDAR point count: ``num_pts >= min_pts``, and an unknown
     count (negative) always counts. The one rule of the evaluation's ground truth (the
     nuScenes devkit's ``filter_eval_boxes``) and of the datasets' ``min_lidar_pts``.

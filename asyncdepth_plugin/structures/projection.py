@@ -10,13 +10,15 @@ from typing import Mapping, Optional, Tuple
 
 import numpy as np
 from mmdet3d.structures import points_cam2img
+from numpy.typing import ArrayLike
 
 from .augmentation import as_matrix4, projective_pixel_map
 
 __all__ = ['compose_lidar2img', 'multiview_lidar2img', 'project_to_image', 'image_extent']
 
 
-def compose_lidar2img(cam2img, lidar2cam, img_aug: Optional[np.ndarray] = None,
+def compose_lidar2img(cam2img: ArrayLike, lidar2cam: ArrayLike,
+                      img_aug: Optional[np.ndarray] = None,
                       lidar_aug: Optional[np.ndarray] = None) -> np.ndarray:
     """The projection of the (augmented) LiDAR frame into the (augmented) image.
 
@@ -80,7 +82,8 @@ def multiview_lidar2img(records: Mapping) -> np.ndarray:
                      for i in range(n)])
 
 
-def project_to_image(points_cam, cam2img) -> Tuple[np.ndarray, np.ndarray]:
+def project_to_image(points_cam: np.ndarray,
+                     cam2img: ArrayLike) -> Tuple[np.ndarray, np.ndarray]:
     """Pixels and depths of camera-frame points (mmdet3d's ``points_cam2img``).
 
     Args:
@@ -96,7 +99,8 @@ def project_to_image(points_cam, cam2img) -> Tuple[np.ndarray, np.ndarray]:
     return np.asarray(uvd[:, :2]), np.asarray(uvd[:, 2])
 
 
-def image_extent(corners_cam, cam2img, img_hw) -> np.ndarray:
+def image_extent(corners_cam: np.ndarray, cam2img: ArrayLike,
+                 img_hw: Tuple[int, int]) -> np.ndarray:
     """The 2D box ``[x0, y0, x1, y1]`` of projected corners, clipped to the image.
 
     Args:
