@@ -10,6 +10,8 @@ and ``calc_tp`` apply unchanged. A test checks agreement with the devkit's ``acc
 
 Shapes: P predictions, G ground-truth boxes, S frames; all of one class.
 """
+from typing import Dict, Union
+
 import numba
 import numpy as np
 from nuscenes.eval.common.utils import cummean
@@ -53,21 +55,23 @@ def _greedy_match(pred_frame, pred_xy, gt_start, gt_xy, dist_th):
     return out
 
 
-def yaw_abs_diff(yaw_gt, yaw_pred, period=2 * np.pi):
+def yaw_abs_diff(yaw_gt: Union[np.ndarray, float], yaw_pred: Union[np.ndarray, float],
+                 period: float = 2 * np.pi) -> np.ndarray:
     """|smallest angle from yaw_pred to yaw_gt|, in [0, pi] (nuScenes ``yaw_diff``)."""
     diff = (yaw_gt - yaw_pred + period / 2) % period - period / 2
     diff = np.where(diff > np.pi, diff - 2 * np.pi, diff)
     return np.abs(diff)
 
 
-def scale_error(size_gt, size_pred):
+def scale_error(size_gt: np.ndarray, size_pred: np.ndarray) -> np.ndarray:
     """1 - IoU of two boxes aligned at the same centre and heading; sizes (M, 3)."""
     inter = np.prod(np.minimum(size_gt, size_pred), axis=1)
     union = np.prod(size_gt, axis=1) + np.prod(size_pred, axis=1) - inter
     return 1.0 - inter / union
 
 
-def accumulate_class(gt, pred, dist_th):
+def accumulate_class(gt: Dict[str, np.ndarray], pred: Dict[str, np.ndarray],
+                     dist_th: float) -> DetectionMetricData:
     """Precision, recall and TP errors of one class at one distance threshold.
 
     Args:

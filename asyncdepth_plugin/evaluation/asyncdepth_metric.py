@@ -19,6 +19,7 @@ field-of-view filter ``images[cam]`` with ``cam2img``, ``lidar2cam``, ``height``
 import logging
 import os.path as osp
 from collections import defaultdict
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import torch
@@ -72,12 +73,16 @@ class AsyncDepthDetMetric(BaseMetric):
     """
     default_prefix = 'AsyncDepth'
 
-    def __init__(self, ann_file=None, dist_ths=(0.5, 1.0, 2.0, 4.0), dist_th_tp=2.0,
-                 ranges=DEFAULT_RANGES, main_range='0-50', empty_class='zero',
-                 camera_merge=dict(nms_thr=0.05, score_thr=0.01, max_num=500),
-                 visible_camera=None, only_accurate_localization=False, output_dir=None,
-                 plot_curves=True, method_name='this run', collect_device='cpu',
-                 prefix=None, min_gt_lidar_pts=1):
+    def __init__(self, ann_file: Optional[str] = None,
+                 dist_ths: Sequence[float] = (0.5, 1.0, 2.0, 4.0), dist_th_tp: float = 2.0,
+                 ranges: Sequence[Tuple[str, float, float]] = DEFAULT_RANGES,
+                 main_range: str = '0-50', empty_class: str = 'zero',
+                 camera_merge: dict = dict(nms_thr=0.05, score_thr=0.01, max_num=500),
+                 visible_camera: Optional[str] = None,
+                 only_accurate_localization: bool = False, output_dir: Optional[str] = None,
+                 plot_curves: bool = True, method_name: str = 'this run',
+                 collect_device: str = 'cpu', prefix: Optional[str] = None,
+                 min_gt_lidar_pts: int = 1) -> None:
         super().__init__(collect_device=collect_device, prefix=prefix)
         self.ann_file = ann_file
         self.eval_kwargs = dict(dist_ths=tuple(dist_ths), dist_th_tp=dist_th_tp,
@@ -100,7 +105,7 @@ class AsyncDepthDetMetric(BaseMetric):
                                f'{ann_file} (its cameras: {", ".join(cams) or "none"})')
 
     # ------------------------------------------------------------------ collection
-    def process(self, data_batch, data_samples):
+    def process(self, data_batch: Any, data_samples: Sequence[dict]) -> None:
         """Keep each sample's predictions (moved to CPU) with what is needed to place them.
 
         Args:
@@ -191,7 +196,8 @@ class AsyncDepthDetMetric(BaseMetric):
                         yaws=boxes[:, 6], labels=labels, scores=scores)
         return fb.select(keep(ego)) if keep is not None else fb
 
-    def build_frames(self, results):
+    def build_frames(self, results: List[dict]
+                     ) -> Tuple[List[FrameBoxes], List[FrameBoxes]]:
         """Ground truth and predictions of the evaluated frames, in their ego frames.
 
         Returns:
@@ -254,7 +260,7 @@ class AsyncDepthDetMetric(BaseMetric):
                 'the same file')
         return match
 
-    def compute_metrics(self, results):
+    def compute_metrics(self, results: List[dict]) -> Dict[str, float]:
         """Evaluate, write the report files, and return the logged scalars.
 
         Returns:

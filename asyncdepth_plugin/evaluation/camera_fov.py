@@ -6,12 +6,15 @@ inside the image with a depth above 1 m.
 
 Shapes: N boxes, 8 corners.
 """
+from typing import Tuple
+
 import numpy as np
 
 __all__ = ['boxes_visible_in_camera']
 
 
-def boxes_visible_in_camera(corners_ego, ego2cam, cam2img, img_hw):
+def boxes_visible_in_camera(corners_ego: np.ndarray, ego2cam: np.ndarray, cam2img: np.ndarray,
+                            img_hw: Tuple[int, int]) -> np.ndarray:
     """Visibility of boxes in one camera.
 
     Args:

@@ -9,17 +9,22 @@ same boxes.
 
 Shapes: N_i boxes of camera i, M merged boxes, C classes.
 """
+from typing import Sequence, Union
+
+import numpy as np
 import torch
 from mmdet3d.models.layers import box3d_multiclass_nms
-from mmdet3d.structures import LiDARInstance3DBoxes, xywhr2xyxyr
+from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes, xywhr2xyxyr
 from mmengine.config import ConfigDict
+from torch import Tensor
 
 from ..structures import camera_boxes_to_lidar
 
 __all__ = ['camera_boxes_to_ego', 'merge_camera_predictions']
 
 
-def camera_boxes_to_ego(boxes_cam, cam2ego):
+def camera_boxes_to_ego(boxes_cam: CameraInstance3DBoxes,
+                        cam2ego: Union[np.ndarray, Tensor]) -> LiDARInstance3DBoxes:
     """Camera-frame boxes to ego-frame boxes.
 
     Args:
@@ -34,8 +39,9 @@ def camera_boxes_to_ego(boxes_cam, cam2ego):
     return camera_boxes_to_lidar(boxes_cam, cam2ego)
 
 
-def merge_camera_predictions(per_camera, num_classes, nms_thr=0.05, score_thr=0.01,
-                             max_num=500):
+def merge_camera_predictions(per_camera: Sequence[dict], num_classes: int,
+                             nms_thr: float = 0.05, score_thr: float = 0.01,
+                             max_num: int = 500) -> dict:
     """Class-wise rotated BEV NMS over all cameras of one frame.
 
     Args:

@@ -17,12 +17,14 @@ Definitions (the paper, and the authors' evaluation code):
   ``empty_class='nan'`` it is left out of the means instead.
 """
 from collections import OrderedDict
+from typing import Sequence, Tuple
 
 import numpy as np
 from nuscenes.eval.detection.algo import calc_ap, calc_tp
 
 from ..structures import enough_lidar_points
 from .accumulate import accumulate_class
+from .frame_boxes import FrameBoxes
 
 __all__ = ['evaluate_detections', 'DEFAULT_RANGES', 'TP_METRICS']
 
@@ -69,10 +71,14 @@ def _detection_score(mean_ap, mtp):
     return float((3 * mean_ap + sum(1 - min(1.0, v) for v in mtp.values())) / 6)
 
 
-def evaluate_detections(gts, preds, class_names, dist_ths=(0.5, 1.0, 2.0, 4.0),
-                        dist_th_tp=2.0, ranges=DEFAULT_RANGES, main_range='0-50',
-                        min_recall=0.1, min_precision=0.1, empty_class='zero',
-                        with_curves=True, min_gt_points=1):
+def evaluate_detections(gts: Sequence[FrameBoxes], preds: Sequence[FrameBoxes],
+                        class_names: Sequence[str],
+                        dist_ths: Sequence[float] = (0.5, 1.0, 2.0, 4.0),
+                        dist_th_tp: float = 2.0,
+                        ranges: Sequence[Tuple[str, float, float]] = DEFAULT_RANGES,
+                        main_range: str = '0-50', min_recall: float = 0.1,
+                        min_precision: float = 0.1, empty_class: str = 'zero',
+                        with_curves: bool = True, min_gt_points: int = 1) -> dict:
     """Evaluate predictions against ground truth, per class and range bucket.
 
     Args:

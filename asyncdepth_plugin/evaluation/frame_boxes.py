@@ -63,11 +63,11 @@ class FrameBoxes:
     def __len__(self):
         return len(self.centers)
 
-    def ego_dist(self):
+    def ego_dist(self) -> np.ndarray:
         """(N,) xy distance of each centre from the ego."""
         return np.linalg.norm(self.centers[:, :2] - self.ego_xy, axis=1)
 
-    def select(self, mask):
+    def select(self, mask: np.ndarray) -> 'FrameBoxes':
         """A new FrameBoxes with the boxes where ``mask`` (N,) is True."""
         mask = np.asarray(mask, dtype=bool)
         return FrameBoxes(

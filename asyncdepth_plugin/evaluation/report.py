@@ -5,6 +5,7 @@ then for each class the value in each range bucket (e.g. 0-30, 30-50, 0-50).
 """
 import json
 import os.path as osp
+from typing import List, Optional, Sequence
 
 import numpy as np
 
@@ -30,7 +31,7 @@ def _table(title, headline, per_class, classes, ranges, scale, digits, method, n
     return '\n'.join([head1, sep, row])
 
 
-def format_tables(res, classes, method='this run'):
+def format_tables(res: dict, classes: Sequence[str], method: str = 'this run') -> str:
     """Markdown tables: mAP (in %, as the paper), ATE, ASE, AOE by class and range; DS.
 
     Args:
@@ -72,7 +73,8 @@ def _json_ready(obj):
     return obj
 
 
-def plot_pr_curves(res, classes, out_dir, range_name=None):
+def plot_pr_curves(res: dict, classes: Sequence[str], out_dir: str,
+                   range_name: Optional[str] = None) -> List[str]:
     """One PNG per class: precision against recall at every distance threshold.
 
     Returns:
@@ -104,7 +106,8 @@ def plot_pr_curves(res, classes, out_dir, range_name=None):
     return files
 
 
-def save_report(res, classes, out_dir, method='this run', plot=True):
+def save_report(res: dict, classes: Sequence[str], out_dir: str, method: str = 'this run',
+                plot: bool = True) -> dict:
     """Write ``metrics.json``, ``metrics.md`` and (with ``plot``) the PR-curve PNGs.
 
     Every file is written to a temporary name and renamed: no half-written report.
