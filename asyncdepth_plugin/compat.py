@@ -5,8 +5,10 @@ once, by :func:`apply_all`, when :mod:`asyncdepth_plugin` is imported (which eve
 config does through ``custom_imports``), so they are active before a Runner loads anything.
 """
 import os
+from typing import List, Optional, Union
 
 import torch
+from mmengine.config import Config
 from mmengine.model import MMDistributedDataParallel
 from mmengine.registry import MODEL_WRAPPERS
 from mmengine.runner.checkpoint import CheckpointLoader
@@ -17,7 +19,9 @@ __all__ = ['apply_all', 'load_trusted_local_checkpoint', 'init_cpu_distributed',
 _applied = False
 
 
-def load_trusted_local_checkpoint(filename, map_location=None):
+def load_trusted_local_checkpoint(filename: str,
+                                  map_location: Optional[Union[str, torch.device]] = None
+                                  ) -> dict:
     """Load a local mmengine checkpoint with ``weights_only=False``.
 
     Upstream problem: mmengine 0.10.7 calls ``torch.load(filename)`` without
@@ -40,7 +44,8 @@ def load_trusted_local_checkpoint(filename, map_location=None):
     return torch.load(filename, map_location=map_location, weights_only=False)
 
 
-def load_from_local_trusted(filename, map_location=None):
+def load_from_local_trusted(filename: str,
+                            map_location: Optional[Union[str, torch.device]] = None) -> dict:
     """The scheme loader registered with mmengine: :func:`load_trusted_local_checkpoint`.
     (mmengine logs a loader by its name past ``load_from_``: "by local_trusted backend")."""
     return load_trusted_local_checkpoint(filename, map_location)
@@ -58,14 +63,15 @@ class AnyDeviceDistributedDataParallel(MMDistributedDataParallel):
     DDP itself.
     """
 
-    def __init__(self, module, device_ids=None, **kwargs):
+    def __init__(self, module: torch.nn.Module, device_ids: Optional[List[int]] = None,
+                 **kwargs) -> None:
         param = next(module.parameters(), None)
         if param is not None and param.device.type == 'cpu':
             device_ids = None
         super().__init__(module=module, device_ids=device_ids, **kwargs)
 
 
-def init_cpu_distributed(cfg, launcher):
+def init_cpu_distributed(cfg: Config, launcher: str) -> bool:
     """Prepare a ``--launcher pytorch`` run on a machine without CUDA.
 
     Upstream problem: mmengine's ``init_dist`` calls ``torch.cuda.set_device`` and uses
@@ -96,7 +102,7 @@ def init_cpu_distributed(cfg, launcher):
     return True
 
 
-def register_config_package():
+def register_config_package() -> None:
     """Let configs inherit ours as ``asyncdepth_plugin::smoke/...py``.
 
     Upstream problem: mmengine resolves ``package::path`` bases only for the packages in its
@@ -124,7 +130,7 @@ def register_config_package():
     config_module.get_installed_path = get_installed_path
 
 
-def apply_all():
+def apply_all() -> None:
     """Apply every shim once (idempotent)."""
     global _applied
     if _applied:

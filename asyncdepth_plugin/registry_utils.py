@@ -1,4 +1,6 @@
 """Which names this package has put into the OpenMMLab registries."""
+from typing import Dict, List
+
 from mmengine.registry import MODEL_WRAPPERS, RUNNERS
 
 __all__ = ['registered_components']
@@ -12,7 +14,7 @@ def _registries():
             'MODEL_WRAPPERS': MODEL_WRAPPERS}
 
 
-def registered_components():
+def registered_components() -> Dict[str, List[str]]:
     """List the components registered by :mod:`asyncdepth_plugin`.
 
     Returns:

@@ -2,13 +2,14 @@
 import os
 import os.path as osp
 import tempfile
+from typing import IO, Any, Callable, Optional
 
 import mmengine
 
 __all__ = ['atomic_write', 'dump_atomic']
 
 
-def atomic_write(path, write):
+def atomic_write(path: str, write: Callable[[IO[bytes]], Any]) -> None:
     """Create ``path`` through ``write(fileobj)`` on a temp file in the same folder + rename.
 
     On any error (or interruption) the temp file is removed and ``path`` is untouched.
@@ -36,7 +37,7 @@ def atomic_write(path, write):
         raise
 
 
-def dump_atomic(obj, path, file_format=None):
+def dump_atomic(obj: Any, path: str, file_format: Optional[str] = None) -> None:
     """``mmengine.dump`` through :func:`atomic_write` (format from the suffix by default)."""
     fmt = file_format or osp.splitext(path)[1].lstrip('.')
     content = mmengine.dump(obj, file_format=fmt)

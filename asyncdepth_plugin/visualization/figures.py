@@ -11,19 +11,19 @@ z forward, bottom centre); pixels are those of the final network input.
 """
 import copy
 import os.path as osp
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import torch
 from mmdet3d.registry import DATASETS
 from mmdet3d.structures import CameraInstance3DBoxes, points_cam2img
 from mmengine.config import Config
-from mmengine.dataset import pseudo_collate
+from mmengine.dataset import BaseDataset, pseudo_collate
 
 from ..utils import atomic_write
 
-__all__ = ['draw_depth_overlay', 'draw_detections', 'draw_sample_figures', 'study_figures',
-           'prepare_sample', 'build_test_dataset']
+__all__ = ['draw_depth_overlay', 'draw_detections', 'draw_sample_figures', 'prepare_sample',
+           'build_test_dataset']
 
 _EDGES = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5),
           (2, 6), (3, 7)]
@@ -119,7 +119,8 @@ def _draw_bev_boxes(ax, boxes, color, lw, label=None):
         ax.plot(fp[:, 0], fp[:, 1], color=color, lw=lw, label=label if k == 0 else None)
 
 
-def draw_detections(img: np.ndarray, cam2img: np.ndarray, gt_boxes,
+def draw_detections(img: np.ndarray, cam2img: np.ndarray,
+                    gt_boxes: Union[CameraInstance3DBoxes, np.ndarray],
                     preds: Dict[str, Tuple[object, np.ndarray]], path: str,
                     score_thr: float = 0.3, bev_extent: Tuple[float, float] = (30.0, 60.0),
                     title: str = '') -> str:
@@ -168,12 +169,12 @@ def draw_detections(img: np.ndarray, cam2img: np.ndarray, gt_boxes,
     return _save(fig, path)
 
 
-def build_test_dataset(cfg: Config):
+def build_test_dataset(cfg: Config) -> BaseDataset:
     """The config's test dataset (knobs applied by the caller)."""
     return DATASETS.build(copy.deepcopy(cfg.test_dataloader.dataset))
 
 
-def prepare_sample(cfg: Config, index: int, dataset=None) -> dict:
+def prepare_sample(cfg: Config, index: int, dataset: Optional[BaseDataset] = None) -> dict:
     """One sample of the config's test dataset through its pipeline, ready to draw.
 
     Args:
