@@ -9,6 +9,7 @@ sample_data, ``locations.json``.
 import json
 import os.path as osp
 from collections import defaultdict
+from typing import List
 
 __all__ = ['Ithaca365Tables', 'ACCURATE_POS_TYPE']
 
@@ -32,7 +33,7 @@ class Ithaca365Tables:
         ValueError: naming a table file that is not valid JSON.
     """
 
-    def __init__(self, dataroot, version='v1.1'):
+    def __init__(self, dataroot: str, version: str = 'v1.1') -> None:
         self.dataroot, self.version = dataroot, version
         self.table_dir = table_dir = osp.join(dataroot, version)
         if not osp.isdir(table_dir):
@@ -78,7 +79,7 @@ class Ithaca365Tables:
             return tables[name]
         raise AttributeError(name)
 
-    def get(self, table, token):
+    def get(self, table: str, token: str) -> dict:
         """The row of ``table`` with ``token``; KeyError naming both if absent."""
         try:
             return self._index[table][token]
@@ -86,7 +87,7 @@ class Ithaca365Tables:
             raise KeyError(f'no {table} row with token {token!r} in '
                            f'{osp.join(self.dataroot, self.version)}') from None
 
-    def lidar_of(self, sample):
+    def lidar_of(self, sample: dict) -> dict:
         """The LIDAR_TOP sample_data row of a sample (sample tokens are not sd tokens)."""
         return self.get('sample_data', sample['data']['LIDAR_TOP'])
 
@@ -101,14 +102,14 @@ class Ithaca365Tables:
                            f'(has: {sorted(sample_data.get("bestpos") or {})})') from None
 
     @classmethod
-    def is_accurate(cls, sample_data):
+    def is_accurate(cls, sample_data: dict) -> bool:
         """Whether the frame's localisation is accurate (bestpos pos_type >= 56)."""
         return cls._bestpos(sample_data, 'field.pos_type.type') >= ACCURATE_POS_TYPE
 
     @classmethod
-    def hgt_stdev(cls, sample_data):
+    def hgt_stdev(cls, sample_data: dict) -> float:
         return float(cls._bestpos(sample_data, 'field.hgt_stdev'))
 
-    def lidar_frames_at(self, location_token):
+    def lidar_frames_at(self, location_token: str) -> List[str]:
         """LIDAR_TOP sample_data tokens of every drive's frame at a location."""
         return list(self._by_location.get(location_token, []))

@@ -16,7 +16,7 @@ class TruncatedLidarFileWarning(UserWarning):
     pass
 
 
-def load_lidar_bin(path, num_cols, on_truncated='pad'):
+def load_lidar_bin(path: str, num_cols: int, on_truncated: str = 'pad') -> np.ndarray:
     """Points (P, num_cols) float32 from a ``.bin`` file.
 
     Args:

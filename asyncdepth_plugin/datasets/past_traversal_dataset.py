@@ -20,7 +20,7 @@ one hidden behind another car, and the evaluation does not count those (nuScenes
 """
 import copy
 import os.path as osp
-from typing import Optional
+from typing import List, Optional, Union
 
 import numpy as np
 from mmdet3d.datasets import Det3DDataset
@@ -78,7 +78,7 @@ class PastTraversalDataset(Det3DDataset):
         return osp.join(osp.dirname(self.ann_file),
                         self.metainfo.get('store_dir', 'traversal_store'))
 
-    def load_data_list(self):
+    def load_data_list(self) -> List[dict]:
         """The info file's frames; a missing file names what to run."""
         if not osp.isfile(self.ann_file):
             partial = osp.dirname(self.ann_file) + '.partial'
@@ -87,7 +87,7 @@ class PastTraversalDataset(Det3DDataset):
             raise FileNotFoundError(f'info file {self.ann_file} not found; {hint}')
         return super().load_data_list()
 
-    def parse_data_info(self, info):
+    def parse_data_info(self, info: dict) -> Union[dict, List[dict]]:
         """The sample(s) of one frame, with ``past_traversals`` and ``traversal_store``."""
         info['traversal_store'] = self._store_dir()
         info.setdefault('past_traversals', [])
@@ -127,7 +127,7 @@ class PastTraversalDataset(Det3DDataset):
                                    self.min_lidar_pts)
         return [i for i, k in zip(instances, keep) if k]
 
-    def get_data_info(self, idx):
+    def get_data_info(self, idx: int) -> dict:
         """The sample; in ``mv_image_based`` mode ``sample_idx`` is the frame's (mmengine
         would set the per-camera index), so a frame's cameras share it."""
         info = super().get_data_info(idx)
@@ -135,7 +135,7 @@ class PastTraversalDataset(Det3DDataset):
             info['sample_idx'] = info['frame_sample_idx']
         return info
 
-    def parse_ann_info(self, info):
+    def parse_ann_info(self, info: dict) -> dict:
         """Annotations; camera-frame boxes in ``mv_image_based`` mode. Instances of classes
         outside ``metainfo.classes`` (label -1) are dropped, as mmdet3d's own datasets do."""
         ann = super().parse_ann_info(info)

@@ -14,6 +14,8 @@ ground); the camera looks along ego x from 1.6 m above the ground. With ``info_f
 dataset also writes its ground truth as an mmdet3d v2 info file, LiDAR-frame boxes, so
 that ``AsyncDepthDetMetric`` can evaluate predictions on it.
 """
+from typing import List, Optional, Sequence, Tuple
+
 import numpy as np
 import torch
 from mmdet3d.registry import DATASETS
@@ -48,9 +50,11 @@ class RandomMono3DDataset(BaseDataset):
         test_mode (bool): Passed to ``BaseDataset``. Defaults to False.
     """
 
-    def __init__(self, num_samples=16, img_shape=(128, 224), classes=('car', 'pedestrian'),
-                 max_boxes=4, box_code_size=9, seed=0, info_file=None, pipeline=(),
-                 test_mode=False):
+    def __init__(self, num_samples: int = 16, img_shape: Tuple[int, int] = (128, 224),
+                 classes: Sequence[str] = ('car', 'pedestrian'), max_boxes: int = 4,
+                 box_code_size: int = 9, seed: int = 0, info_file: Optional[str] = None,
+                 pipeline: Sequence[dict] = (),
+                 test_mode: bool = False) -> None:
         if num_samples < 1:
             raise ValueError(f'num_samples must be >= 1, got {num_samples}')
         if box_code_size not in (7, 9):
@@ -65,7 +69,7 @@ class RandomMono3DDataset(BaseDataset):
         if info_file is not None:
             self.dump_infos(info_file)
 
-    def load_data_list(self):
+    def load_data_list(self) -> List[dict]:
         return [dict(sample_idx=i) for i in range(self.num_samples)]
 
     def _cam2img(self):
@@ -82,7 +86,7 @@ class RandomMono3DDataset(BaseDataset):
         m[2, 3] = 1.6
         return m
 
-    def dump_infos(self, path):
+    def dump_infos(self, path: str) -> None:
         """Write every sample's ground truth as an info file (temp file + rename)."""
         cam2lidar = self._cam2lidar()
         lidar2cam = np.linalg.inv(cam2lidar)
@@ -103,7 +107,7 @@ class RandomMono3DDataset(BaseDataset):
                        data_list=data_list)
         dump_atomic(content, path, file_format='pkl')
 
-    def get_data_info(self, idx):
+    def get_data_info(self, idx: int) -> dict:
         """Generate sample ``idx``: the image and its annotations.
 
         Returns:

@@ -19,6 +19,7 @@ import os
 import os.path as osp
 import re
 from collections import Counter
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 from tqdm import tqdm
@@ -42,7 +43,7 @@ PAPER_BYTES_PER_SAMPLE = 17.16e6            # 5 traversals of one scene (paper)
 PAPER_BYTES_PER_KM_TRAVERSAL = 13.49e9 / (15 * 1.609344) / 5
 
 
-def scene_date_key(name):
+def scene_date_key(name: str) -> Tuple[int, str, str, str, str]:
     """Sort key of an Ithaca365 scene name in time order: the real names are dates
     ``MM-DD-YYYY`` with an optional suffix (``12-19-2021b``, the devkit's splits);
     ``YYYY-MM-DD`` is accepted too. Other names sort after the dates, as text."""
@@ -193,10 +194,12 @@ def _storage_figures(jobs, store_dir, index, frames, num_cols):
     return out
 
 
-def create_lyft(root, out_dir, cut_y=1000.0, exclude_1920=True, offsets=(0.0, -20.0, 20.0),
-                min_traversals=2, max_candidates=None, max_dist=3.0, offset_tolerance=3.0,
-                workers=1, step=0.01, on_truncated='pad', progress=True, overwrite=False,
-                split='geographic'):
+def create_lyft(root: str, out_dir: str, cut_y: float = 1000.0, exclude_1920: bool = True,
+                offsets: Sequence[float] = (0.0, -20.0, 20.0), min_traversals: int = 2,
+                max_candidates: Optional[int] = None, max_dist: float = 3.0,
+                offset_tolerance: float = 3.0, workers: int = 1, step: float = 0.01,
+                on_truncated: str = 'pad', progress: bool = True, overwrite: bool = False,
+                split: str = 'geographic') -> dict:
     """Lyft L5 (``root/v1.01-train``) with the geographic re-split.
 
     Args:
@@ -262,11 +265,14 @@ def create_lyft(root, out_dir, cut_y=1000.0, exclude_1920=True, offsets=(0.0, -2
                    ('all', ) if split == 'none' else ('test', 'train'))
 
 
-def create_ithaca365(root, out_dir, test_dates=None, train_dates=None,
-                     offsets=(0.0, 10.0, 20.0), min_traversals=2, max_candidates=20,
-                     max_dist=3.0, offset_tolerance=3.0, ignored_history_dates=(), workers=1,
-                     step=0.01, on_truncated='pad', progress=True, overwrite=False,
-                     split='date'):
+def create_ithaca365(root: str, out_dir: str, test_dates: Optional[Sequence[str]] = None,
+                     train_dates: Optional[Sequence[str]] = None,
+                     offsets: Sequence[float] = (0.0, 10.0, 20.0), min_traversals: int = 2,
+                     max_candidates: Optional[int] = 20, max_dist: float = 3.0,
+                     offset_tolerance: float = 3.0,
+                     ignored_history_dates: Sequence[str] = (), workers: int = 1,
+                     step: float = 0.01, on_truncated: str = 'pad', progress: bool = True,
+                     overwrite: bool = False, split: str = 'date') -> dict:
     """Ithaca365 (``root/v1.1``) with a date-based split.
 
     Args:

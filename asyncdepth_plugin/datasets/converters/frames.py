@@ -10,6 +10,7 @@ Frames: ``ego2global`` of the LiDAR sample_data; ``lidar2cam`` goes through the 
 frame (LiDAR and camera poses may have different timestamps, as in real Lyft).
 """
 import os.path as osp
+from typing import Any, List, Sequence, Tuple
 
 import numpy as np
 import torch
@@ -28,7 +29,7 @@ from ..lidar_io import load_lidar_bin
 __all__ = ['sensor_poses', 'frame_info', 'global_boxes_of', 'count_lidar_points']
 
 
-def sensor_poses(db, sd_token):
+def sensor_poses(db: Any, sd_token: str) -> Tuple[np.ndarray, np.ndarray, dict, dict]:
     """(sensor2ego, ego2global) 4x4 of a sample_data, and the row itself.
 
     Raises:
@@ -55,7 +56,8 @@ def _transform(db, table, row, sd):
     return transform_matrix(row['translation'], Quaternion(row['rotation']))
 
 
-def global_boxes_of(db, sample):
+def global_boxes_of(db: Any, sample: dict
+                    ) -> Tuple[np.ndarray, List[str], List[int], List[str], np.ndarray]:
     """(N, 7) global boxes (bottom centre, l, w, h, heading), names, num_lidar_pts (-1
     where the table has none), tokens, and (N, 3) length axes.
 
@@ -104,7 +106,7 @@ def _cam_instances(boxes_lidar, labels, num_pts, lidar2cam, cam2img, hw):
     return out
 
 
-def count_lidar_points(points, boxes_lidar):
+def count_lidar_points(points: np.ndarray, boxes_lidar: np.ndarray) -> np.ndarray:
     """LiDAR points inside each box (mmcv ``points_in_boxes_cpu``: the box's bottom-centre
     frame, |x| < l/2, |y| < w/2, 0 <= z <= h).
 
@@ -124,7 +126,8 @@ def count_lidar_points(points, boxes_lidar):
     return inside[0].sum(0).numpy().astype(np.int64)
 
 
-def frame_info(db, sample, cams, data_root, classes, num_pts_feats, on_truncated='pad'):
+def frame_info(db: Any, sample: dict, cams: Sequence[str], data_root: str,
+               classes: Sequence[str], num_pts_feats: int, on_truncated: str = 'pad') -> dict:
     """The mmdet3d v2 info of one frame (without past traversals).
 
     Instances carry ``num_lidar_pts`` from the annotation table; where the table has none

@@ -10,6 +10,9 @@ Convention of ``img_aug_matrix`` (BEVFusion's): a (4, 4) matrix acting on ``[u, 
 (pixel after the perspective division, depth, 1): the 2 x 2 block is rotation and scale,
 column 3 the pixel translation, depth untouched.
 """
+from types import ModuleType
+from typing import Optional, Sequence, Tuple, Union
+
 import cv2
 import numpy as np
 from mmcv.transforms import BaseTransform
@@ -18,8 +21,10 @@ from mmdet3d.registry import TRANSFORMS
 __all__ = ['RandomImageAug3D', 'sample_image_aug']
 
 
-def sample_image_aug(src_hw, final_hw, resize_lim, bot_pct_lim, rot_lim, rand_flip, train,
-                     rng):
+def sample_image_aug(src_hw: Tuple[int, int], final_hw: Tuple[int, int],
+                     resize_lim: Tuple[float, float], bot_pct_lim: Tuple[float, float],
+                     rot_lim: Tuple[float, float], rand_flip: bool, train: bool,
+                     rng: Union[np.random.Generator, ModuleType]) -> Tuple[np.ndarray, dict]:
     """The (3, 3) pixel map of one draw: resize, crop to ``final_hw``, flip, rotate about
     the final image's centre. Test mode: the middle of ``resize_lim``, the middle of
     ``bot_pct_lim``, a horizontally centred crop, no flip, no rotation."""
@@ -72,8 +77,10 @@ class RandomImageAug3D(BaseTransform):
             state, reseeded per worker by mmengine).
     """
 
-    def __init__(self, final_hw, resize_lim, bot_pct_lim=(0.0, 0.0), rot_lim=(0.0, 0.0),
-                 rand_flip=False, is_train=True, seed=None):
+    def __init__(self, final_hw: Sequence[int], resize_lim: Tuple[float, float],
+                 bot_pct_lim: Tuple[float, float] = (0.0, 0.0),
+                 rot_lim: Tuple[float, float] = (0.0, 0.0), rand_flip: bool = False,
+                 is_train: bool = True, seed: Optional[int] = None) -> None:
         if len(final_hw) != 2 or min(final_hw) <= 0:
             raise ValueError(f'final_hw must be a positive (H, W), got {final_hw}')
         if not 0 < resize_lim[0] <= resize_lim[1]:
@@ -96,7 +103,7 @@ class RandomImageAug3D(BaseTransform):
         mat[:2, :2], mat[:2, 3] = m[:2, :2], m[:2, 2]
         return out, mat, draw
 
-    def transform(self, results):
+    def transform(self, results: dict) -> dict:
         imgs = results['img']
         multi = isinstance(imgs, (list, tuple))
         outs = [self._one(img) for img in (imgs if multi else [imgs])]

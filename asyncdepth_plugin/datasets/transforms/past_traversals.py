@@ -79,7 +79,7 @@ class LoadPastTraversals(BaseTransform):
         idx = np.random.permutation(len(pool))[:k]
         return [pool[i] for i in idx]
 
-    def transform(self, results):
+    def transform(self, results: dict) -> dict:
         store = results['traversal_store']
         cur = np.asarray(results['lidar2global'], dtype=np.float64)
         global2cur = np.linalg.inv(cur)
@@ -147,7 +147,7 @@ class PastTraversalNoise(BaseTransform):
             raise ValueError(f'sigmas must be >= 0, got sigma_t={sigma_t}, sigma_r={sigma_r}')
         self.sigma_t, self.sigma_r, self.seed = float(sigma_t), float(sigma_r), seed
 
-    def transform(self, results):
+    def transform(self, results: dict) -> dict:
         if self.sigma_t == 0 and self.sigma_r == 0:
             results['past_noise'] = dict(translation=np.zeros(3), yaw=0.0)
             return results

@@ -1,6 +1,8 @@
 """Fill the traversal store with the past frames an index refers to (resumable)."""
 import multiprocessing as mp
+from typing import Sequence, Tuple
 
+import numpy as np
 from tqdm import tqdm
 
 from ..lidar_io import load_lidar_bin
@@ -15,8 +17,9 @@ def _encode_one(job):
     return token, write_frame(store_dir, token, points, lidar2global, step)
 
 
-def build_store(jobs, store_dir, num_cols, step=0.01, workers=1, on_truncated='pad',
-                progress=True):
+def build_store(jobs: Sequence[Tuple[str, str, np.ndarray]], store_dir: str, num_cols: int,
+                step: float = 0.01, workers: int = 1, on_truncated: str = 'pad',
+                progress: bool = True) -> dict:
     """Encode past frames into ``store_dir``; complete, verified files are skipped.
 
     Args:

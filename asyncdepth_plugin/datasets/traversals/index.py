@@ -22,7 +22,7 @@ Shapes: F frames of one scene.
 """
 from collections import Counter, defaultdict
 from dataclasses import dataclass
-from typing import Optional
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -72,10 +72,13 @@ def _offset_frames(scene_frames, dists, closest, offsets, tol):
     return out
 
 
-def build_traversal_index(frames, offsets, max_dist=3.0, offset_tolerance=3.0,
-                          max_candidates=None, min_traversals=2, history_splits=None,
-                          location_based=False, rank_by='distance',
-                          excluded_history_scenes=()):
+def build_traversal_index(frames: Sequence[TraversalFrame], offsets: Sequence[float],
+                          max_dist: float = 3.0, offset_tolerance: float = 3.0,
+                          max_candidates: Optional[int] = None, min_traversals: int = 2,
+                          history_splits: Optional[Dict[str, Sequence[str]]] = None,
+                          location_based: bool = False, rank_by: str = 'distance',
+                          excluded_history_scenes: Iterable[str] = ()
+                          ) -> Tuple[Dict[str, List[dict]], Counter]:
     """Select the past traversals of every frame.
 
     Args:

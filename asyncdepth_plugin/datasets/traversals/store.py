@@ -19,6 +19,7 @@ import os.path as osp
 import struct
 import zlib
 from collections import OrderedDict
+from typing import Tuple
 
 import numpy as np
 
@@ -46,7 +47,8 @@ def _unzigzag(z):
     return (z >> 1) ^ -(z & 1)
 
 
-def encode_frame(points, lidar2global, step=0.01, level=6):
+def encode_frame(points: np.ndarray, lidar2global: np.ndarray, step: float = 0.01,
+                 level: int = 6) -> Tuple[bytes, int]:
     """Encode one frame.
 
     Args:
@@ -98,7 +100,7 @@ def _check(data, name):
     return fields
 
 
-def decode_frame(data, name='<bytes>'):
+def decode_frame(data: bytes, name: str = '<bytes>') -> Tuple[np.ndarray, np.ndarray]:
     """Decode a store file's content.
 
     Returns:
@@ -120,19 +122,20 @@ def decode_frame(data, name='<bytes>'):
     return (q * step).astype(np.float32), np.asarray(pose, dtype=np.float64).reshape(4, 4)
 
 
-def frame_path(store_dir, token):
+def frame_path(store_dir: str, token: str) -> str:
     """Where the frame ``token`` lives: ``store_dir/<2 hex>/<token>.bin``."""
     return osp.join(store_dir, token[:2], f'{token}.bin')
 
 
-def write_frame(store_dir, token, points, lidar2global, step=0.01):
+def write_frame(store_dir: str, token: str, points: np.ndarray, lidar2global: np.ndarray,
+                step: float = 0.01) -> Tuple[int, int]:
     """Encode and write one frame atomically; returns (bytes written, points dropped)."""
     data, dropped = encode_frame(points, lidar2global, step)
     atomic_write(frame_path(store_dir, token), lambda f: f.write(data))
     return len(data), dropped
 
 
-def read_frame(store_dir, token):
+def read_frame(store_dir: str, token: str) -> Tuple[np.ndarray, np.ndarray]:
     """Points (P, 3) in the frame's LiDAR frame and its lidar2global (4, 4)."""
     path = frame_path(store_dir, token)
     if not osp.isfile(path):
@@ -141,7 +144,7 @@ def read_frame(store_dir, token):
         return decode_frame(f.read(), path)
 
 
-def verify_frame(store_dir, token):
+def verify_frame(store_dir: str, token: str) -> bool:
     """Whether the frame's file exists and passes its checksum (for resuming)."""
     path = frame_path(store_dir, token)
     try:
@@ -171,7 +174,7 @@ class FrameCache:
         self._frames = OrderedDict()
         self.nbytes, self.hits, self.misses = 0, 0, 0
 
-    def read(self, store_dir, token):
+    def read(self, store_dir: str, token: str) -> Tuple[np.ndarray, np.ndarray]:
         """:func:`read_frame`, through the cache."""
         key = (store_dir, token)
         hit = self._frames.get(key)
@@ -199,7 +202,7 @@ class FrameCache:
         return state
 
 
-def store_size(store_dir):
+def store_size(store_dir: str) -> int:
     """Total bytes of the store files."""
     total = 0
     for d, _, files in os.walk(store_dir):
