@@ -14,6 +14,7 @@ import shutil
 import time
 from collections import Counter
 from dataclasses import asdict
+from typing import Union
 
 import numpy as np
 from tqdm import tqdm
@@ -31,7 +32,7 @@ __all__ = ['generate_dataset', 'dataset_root']
 _WORLD = None   # per worker process
 
 
-def dataset_root(out_dir, fmt):
+def dataset_root(out_dir: str, fmt: str) -> str:
     """Folder of the tables' data_path: ``OUT/v1.01-train`` (Lyft) or ``OUT`` (Ithaca365)."""
     return osp.join(out_dir, LYFT_VERSION) if fmt == 'lyft' else out_dir
 
@@ -76,8 +77,10 @@ def _run_drive(args):
     return idx, shard, len(times)
 
 
-def generate_dataset(out_dir, preset='tiny', fmt='lyft', seed=0, overwrite=False, workers=1,
-                     region_cut_y=1000.0, progress=True, preview=False):
+def generate_dataset(out_dir: str, preset: Union[str, Preset] = 'tiny', fmt: str = 'lyft',
+                     seed: int = 0, overwrite: bool = False, workers: int = 1,
+                     region_cut_y: float = 1000.0, progress: bool = True,
+                     preview: bool = False) -> dict:
     """Generate SynthTown in the Lyft or Ithaca365 layout.
 
     Args:

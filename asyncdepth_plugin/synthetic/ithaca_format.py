@@ -10,6 +10,7 @@ frames are not). LiDAR: 4-column float32. One annotation per instance (no tracks
 ``attribute_tokens`` is a single token string, as in the released data.
 """
 import datetime
+from typing import TYPE_CHECKING, Callable, Iterable
 
 import numpy as np
 
@@ -22,6 +23,10 @@ from .tables_common import (
     sensor_rows,
     visibility_of,
 )
+
+if TYPE_CHECKING:
+    from .simulate import FrameData
+    from .world import SynthTown, Traversal
 
 __all__ = ['ITHACA_VERSION', 'ithaca_scene_rows', 'ithaca_global_tables', 'ITHACA_CLASSES']
 
@@ -41,7 +46,9 @@ def _date(epoch):
     return datetime.datetime.fromtimestamp(epoch, datetime.timezone.utc).strftime('%m-%d-%Y')
 
 
-def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
+def ithaca_scene_rows(world: 'SynthTown', trav: 'Traversal', frames: Iterable['FrameData'],
+                      arclengths: np.ndarray, write_file: Callable[[str, bytes], int]
+                      ) -> dict:
     """Table rows of one drive (one scene), writing its sensor files.
 
     Args:
@@ -117,7 +124,7 @@ def ithaca_scene_rows(world, trav, frames, arclengths, write_file):
     return rows
 
 
-def ithaca_global_tables(world, num_places):
+def ithaca_global_tables(world: 'SynthTown', num_places: int) -> dict:
     """category, attribute, visibility, sensor, map, locations, object_ann, weather."""
     seed, rig = world.seed, world.rig
     tok = lambda *p: make_token(seed, 'ithaca', *p)  # noqa: E731

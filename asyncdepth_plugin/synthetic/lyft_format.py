@@ -6,6 +6,7 @@ a width other than 1920, a map PNG whose ``log_tokens`` cover every log. Annotat
 global-frame box centres, size (w, l, h) and rotation (w, x, y, z).
 """
 import os.path as osp
+from typing import TYPE_CHECKING, Callable, Iterable
 
 from ..structures import box_to_annotation
 from .tables_common import (
@@ -17,6 +18,10 @@ from .tables_common import (
     visibility_of,
 )
 
+if TYPE_CHECKING:
+    from .simulate import FrameData
+    from .world import SynthTown, Traversal
+
 __all__ = ['LYFT_VERSION', 'lyft_scene_rows', 'lyft_global_tables', 'LYFT_CATEGORIES']
 
 LYFT_VERSION = 'v1.01-train'
@@ -26,7 +31,8 @@ LYFT_ATTRIBUTES = ('object_action_parked', 'object_action_driving_straight_forwa
                    'object_action_standing', 'object_action_walking', 'is_stationary')
 
 
-def lyft_scene_rows(world, trav, frames, write_file):
+def lyft_scene_rows(world: 'SynthTown', trav: 'Traversal', frames: Iterable['FrameData'],
+                    write_file: Callable[[str, bytes], int]) -> dict:
     """Table rows of one drive (one scene), writing its sensor files.
 
     Args:
@@ -104,7 +110,7 @@ def _date(epoch):
     return datetime.datetime.fromtimestamp(epoch, datetime.timezone.utc).strftime('%Y-%m-%d')
 
 
-def lyft_global_tables(world, log_tokens):
+def lyft_global_tables(world: 'SynthTown', log_tokens: Iterable[str]) -> dict:
     """category, attribute, visibility, sensor and map tables, and the map PNG name."""
     seed, rig = world.seed, world.rig
     tok = lambda *p: make_token(seed, 'lyft', *p)  # noqa: E731

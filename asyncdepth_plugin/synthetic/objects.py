@@ -8,10 +8,11 @@ the global frame; every part lies inside it.
 Shapes: N objects, B boxes.
 """
 from dataclasses import dataclass, field
+from typing import List, Sequence, Tuple
 
 import numpy as np
 
-from .terrain import KERB_HEIGHT, ROAD_HALF_WIDTH, SIDEWALK_OUTER
+from .terrain import KERB_HEIGHT, ROAD_HALF_WIDTH, SIDEWALK_OUTER, RoadNetwork, Route, Terrain
 
 __all__ = ['SizePrior', 'SIZE_PRIORS', 'Agent', 'place_static', 'place_traffic',
            'agent_pose', 'agent_boxes', 'rotation_zyx', 'TILTED_CLASSES']
@@ -64,7 +65,7 @@ class Agent:
     parts: list = field(default_factory=list)
 
 
-def rotation_zyx(yaw, pitch=0.0, roll=0.0):
+def rotation_zyx(yaw: float, pitch: float = 0.0, roll: float = 0.0) -> np.ndarray:
     """(3, 3) ``Rz(yaw) @ Ry(pitch) @ Rx(roll)``: heading, then pitch (positive: nose
     down), then roll (positive: left side up). Its footprint heading
     ``atan2(R[1, 0], R[0, 0])`` is ``yaw``."""
@@ -80,7 +81,7 @@ def rotation_zyx(yaw, pitch=0.0, roll=0.0):
 TILTED_CLASSES = ('car', 'truck', 'bus', 'bicycle')
 
 
-def agent_pose(agent, route, t):
+def agent_pose(agent: 'Agent', route: Route, t: float) -> Tuple[np.ndarray, float, np.ndarray]:
     """Bottom centre (3,), heading and rotation (3, 3) of ``agent`` at time ``t``.
 
     Vehicles and bicycles lie on the road surface: pitched by its grade along their
@@ -123,7 +124,7 @@ def _parts_for(cls, size, color):
             ((0.0, 0.0, 0.75 * h), (0.3 * l, 0.8 * w, 0.5 * h), color, 'person')]
 
 
-def agent_boxes(agent, route, t):
+def agent_boxes(agent: 'Agent', route: Route, t: float) -> List[tuple]:
     """Boxes of ``agent`` at time t: list of (centre (3,), size (3,), rotation (3, 3),
     colour, material)."""
     base, _, rot = agent_pose(agent, route, t)
@@ -152,7 +153,8 @@ def _new_agent(uid, cls, route_idx, s0, lateral, speed, direction, rng, static=F
     return agent
 
 
-def place_static(routes, network, terrain, rng):
+def place_static(routes: Sequence[Route], network: RoadNetwork, terrain: Terrain,
+                 rng: np.random.Generator) -> Tuple[list, List['Agent']]:
     """Background that every traversal sees, and the cars parked for good.
 
     Returns:
@@ -216,7 +218,9 @@ def _footprint(x, y, h, length, depth):
                      y + s * corners[:, 0] + c * corners[:, 1]], 1)
 
 
-def place_traffic(routes, rng, tag, ego_lane, density=1.0, duration=60.0):
+def place_traffic(routes: Sequence[Route], rng: np.random.Generator, tag: str,
+                  ego_lane: float, density: float = 1.0,
+                  duration: float = 60.0) -> List['Agent']:
     """The transient objects of one traversal: different every time.
 
     Cars, trucks and buses drive in the oncoming lane or wait in the parking strips, some

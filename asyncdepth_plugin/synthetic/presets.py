@@ -64,7 +64,7 @@ PRESETS = {
 }
 
 
-def get_preset(name, **overrides):
+def get_preset(name: str, **overrides) -> Preset:
     """The named preset, optionally with fields replaced.
 
     Raises:

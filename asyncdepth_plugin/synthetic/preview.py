@@ -6,12 +6,16 @@
   the region cut line, the static background footprints.
 """
 import os.path as osp
+from typing import TYPE_CHECKING, List, Optional
 
 import numpy as np
 
 from ..structures import project_to_image
 from ..utils import atomic_write
 from .simulate import simulate_frame
+
+if TYPE_CHECKING:
+    from .world import SynthTown
 
 __all__ = ['write_previews']
 
@@ -33,7 +37,8 @@ def _save(fig, path):
     plt.close(fig)
 
 
-def write_previews(world, out_dir, drive=0, frame=None):
+def write_previews(world: 'SynthTown', out_dir: str, drive: int = 0,
+                   frame: Optional[int] = None) -> List[str]:
     """Write the preview PNGs into ``out_dir/preview``; returns their paths."""
     import matplotlib
     matplotlib.use('Agg')

@@ -8,11 +8,14 @@ their geometry agrees by construction.
 
 Shapes: V vertices, F faces, R rays.
 """
+from typing import Optional, Sequence, Tuple, Union
+
 import numpy as np
 import trimesh
+from numpy.typing import ArrayLike
 
 from .objects import REFLECT
-from .terrain import KERB_HEIGHT, ROAD_HALF_WIDTH, SIDEWALK_OUTER
+from .terrain import KERB_HEIGHT, ROAD_HALF_WIDTH, SIDEWALK_OUTER, RoadNetwork, Route, Terrain
 
 __all__ = ['MeshBuilder', 'build_static_mesh', 'EmbreeMesh', 'RayScene']
 
@@ -29,7 +32,8 @@ class MeshBuilder:
         self.v, self.f, self.color, self.reflect, self.obj = [], [], [], [], []
         self.nv = 0
 
-    def add(self, vertices, faces, color, reflect, obj=-1):
+    def add(self, vertices: np.ndarray, faces: np.ndarray, color: ArrayLike, reflect: float,
+            obj: int = -1) -> None:
         """Add a triangle soup; ``color`` (3,) or (F, 3)."""
         vertices = np.asarray(vertices, dtype=np.float64)
         faces = np.asarray(faces, dtype=np.int64)
@@ -41,7 +45,8 @@ class MeshBuilder:
         self.reflect.append(np.full(len(faces), reflect, dtype=np.float32))
         self.obj.append(np.full(len(faces), obj, dtype=np.int64))
 
-    def add_box(self, centre, size, rotation, color, reflect, obj=-1):
+    def add_box(self, centre: np.ndarray, size: np.ndarray, rotation: Union[float, np.ndarray],
+                color: ArrayLike, reflect: float, obj: int = -1) -> None:
         """A box at ``centre`` (its middle) of ``size``; ``rotation`` a yaw (rad) or a
         (3, 3) rotation."""
         rot = np.asarray(rotation, dtype=np.float64)
@@ -50,7 +55,8 @@ class MeshBuilder:
             rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
         self.add((_CUBE_V * size) @ rot.T + centre, _CUBE_F, color, reflect, obj)
 
-    def build(self):
+    def build(self) -> Tuple[Optional[trimesh.Trimesh], Optional[np.ndarray],
+                             Optional[np.ndarray], Optional[np.ndarray]]:
         """Returns (trimesh.Trimesh, face colour (F, 3), reflectivity (F,), object id (F,))."""
         if not self.v:
             return None, None, None, None
@@ -77,7 +83,10 @@ def _ribbon(route, l0, l1, dz0, dz1, step, s_from=0.0, s_to=None):
     return v, f
 
 
-def build_static_mesh(routes, network, terrain, background, bounds, grid=2.5, rng=None):
+def build_static_mesh(routes: Sequence[Route], network: RoadNetwork, terrain: Terrain,
+                      background: list, bounds: Tuple[float, float, float, float],
+                      grid: float = 2.5,
+                      rng: Optional[np.random.Generator] = None) -> MeshBuilder:
     """The static scene: terrain grid, roads with kerbs, sidewalks, markings, background.
 
     Args:
@@ -153,7 +162,7 @@ class EmbreeMesh:
         part (tuple): (mesh, colour, reflectivity, object id) from MeshBuilder.build().
     """
 
-    def __init__(self, part):
+    def __init__(self, part: tuple) -> None:
         from embreex import rtcore_scene
         from embreex.mesh_construction import TriangleMesh
         self.mesh, self.color, self.reflect, self.obj = part
@@ -164,7 +173,8 @@ class EmbreeMesh:
                      indices=np.asarray(self.mesh.faces, dtype=np.int32))
         self.normals = np.asarray(self.mesh.face_normals)
 
-    def first_hits(self, origins, directions):
+    def first_hits(self, origins: np.ndarray,
+                   directions: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """(R,) distance of the first hit (inf: none) and (R,) face index (-1: none)."""
         out = self.scene.run((origins - self.origin).astype(np.float32),
                              directions.astype(np.float32), output=1)
@@ -182,7 +192,7 @@ class RayScene:
             of one instant.
     """
 
-    def __init__(self, static, dynamic=None):
+    def __init__(self, static: Union[EmbreeMesh, tuple], dynamic: Optional[tuple] = None) -> None:
         self.parts = []
         for part in (static, dynamic):
             if isinstance(part, EmbreeMesh):
@@ -190,7 +200,8 @@ class RayScene:
             elif part is not None and part[0] is not None:
                 self.parts.append(EmbreeMesh(part))
 
-    def cast(self, origins, directions, max_dist=np.inf):
+    def cast(self, origins: np.ndarray, directions: np.ndarray,
+             max_dist: float = np.inf) -> dict:
         """Nearest hit of each ray.
 
         Args:

@@ -8,8 +8,13 @@ Shapes: H x W pixels, B beams, A azimuth steps, P points.
 """
 import functools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Optional, Tuple
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .presets import Preset
+    from .scene import RayScene
 
 __all__ = ['CameraSpec', 'LidarSpec', 'Rig', 'lyft_rig', 'ithaca_rig', 'render_camera',
            'scan_lidar', 'Lighting']
@@ -72,7 +77,7 @@ LYFT_CAMERAS = (('CAM_FRONT', 0.0), ('CAM_FRONT_RIGHT', -55.0), ('CAM_BACK_RIGHT
                 ('CAM_BACK', 180.0), ('CAM_BACK_LEFT', 110.0), ('CAM_FRONT_LEFT', 55.0))
 
 
-def lyft_rig(preset):
+def lyft_rig(preset: 'Preset') -> Rig:
     """Six ring cameras (aspect of 1224x1024) and a 5-column LIDAR_TOP yawed 180 degrees."""
     cams = []
     for name, yaw_deg in LYFT_CAMERAS:
@@ -85,7 +90,7 @@ def lyft_rig(preset):
     return Rig(cams, lidar)
 
 
-def ithaca_rig(preset):
+def ithaca_rig(preset: 'Preset') -> Rig:
     """Two front cameras cam0 / cam2 (aspect of 1920x1208) and a 4-column LIDAR_TOP."""
     cams = [_camera('cam0', np.deg2rad(8.0), (1.6, 0.3, 1.55), preset.ithaca_img_hw,
                     f_ratio=0.75, pitch_down=np.deg2rad(1.5)),
@@ -107,7 +112,7 @@ class Lighting:
     sky: np.ndarray
 
     @classmethod
-    def sample(cls, rng):
+    def sample(cls, rng: np.random.Generator) -> 'Lighting':
         az, el = rng.uniform(0, 2 * np.pi), np.deg2rad(rng.uniform(15, 65))
         sun = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
         return cls(sun=sun, brightness=float(rng.uniform(0.6, 1.25)),
@@ -138,7 +143,9 @@ def _pixel_rays(k_flat, hw):
     return unit, norm
 
 
-def render_camera(scene, cam2global, K, hw, light, rng=None):
+def render_camera(scene: 'RayScene', cam2global: np.ndarray, K: np.ndarray,
+                  hw: Tuple[int, int], light: Lighting,
+                  rng: Optional[np.random.Generator] = None) -> Tuple[np.ndarray, np.ndarray]:
     """Render one camera image by ray casting.
 
     Args:
@@ -176,7 +183,8 @@ def render_camera(scene, cam2global, K, hw, light, rng=None):
     return img, depth.reshape(h, w)
 
 
-def scan_lidar(scene, lidar2global, spec, rng):
+def scan_lidar(scene: 'RayScene', lidar2global: np.ndarray, spec: LidarSpec,
+               rng: np.random.Generator) -> np.ndarray:
     """One LiDAR sweep by ray casting, with range noise and dropout.
 
     Args:

@@ -4,10 +4,14 @@ Frames: ``ego2global``, ``lidar2ego``, ``cam2ego`` as 4x4; LiDAR points in the L
 annotation boxes in the global frame (bottom centre, (l, w, h), yaw).
 """
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, List, Sequence
 
 import numpy as np
 
 from .sensors import render_camera, scan_lidar
+
+if TYPE_CHECKING:
+    from .world import SynthTown, Traversal
 
 __all__ = ['FrameData', 'simulate_frame', 'count_points_in_boxes']
 
@@ -35,7 +39,7 @@ class FrameData:
     boxes: list
 
 
-def count_points_in_boxes(points_global, boxes):
+def count_points_in_boxes(points_global: np.ndarray, boxes: Sequence[dict]) -> List[int]:
     """(N,) number of points inside each box; points (P, 3) and boxes in one frame.
 
     A point is inside when, in the box frame (origin at the bottom centre, axes those of
@@ -52,7 +56,8 @@ def count_points_in_boxes(points_global, boxes):
     return counts
 
 
-def simulate_frame(world, trav, k, t, s, with_images=True):
+def simulate_frame(world: 'SynthTown', trav: 'Traversal', k: int, t: float, s: float,
+                   with_images: bool = True) -> FrameData:
     """Record keyframe ``k`` of drive ``trav`` at time ``t`` (ego arclength ``s``)."""
     e2g = world.ego2global(trav, s)
     scene = world.ray_scene(trav, t)

@@ -1,33 +1,38 @@
 """Helpers shared by the Lyft and Ithaca365 table writers."""
 import hashlib
 import io
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 from PIL import Image
 from pyquaternion import Quaternion
 
+if TYPE_CHECKING:
+    from .sensors import Rig
+    from .simulate import FrameData
+
 __all__ = ['make_token', 'quat_wxyz', 'encode_jpeg', 'chain', 'visibility_of',
            'calibration_rows', 'sensor_rows']
 
 
-def make_token(seed, *parts):
+def make_token(seed: int, *parts) -> str:
     """Deterministic 32-hex-digit token of (seed, parts)."""
     return hashlib.sha1('|'.join(map(str, (seed, ) + parts)).encode()).hexdigest()[:32]
 
 
-def quat_wxyz(rot):
+def quat_wxyz(rot: np.ndarray) -> List[float]:
     """(w, x, y, z) list of a 3x3 rotation."""
     q = Quaternion(matrix=np.asarray(rot, dtype=np.float64), atol=1e-6)
     return [float(v) for v in q.elements]
 
 
-def encode_jpeg(img, quality=90):
+def encode_jpeg(img: np.ndarray, quality: int = 90) -> bytes:
     buf = io.BytesIO()
     Image.fromarray(img).save(buf, format='JPEG', quality=quality)
     return buf.getvalue()
 
 
-def chain(rows):
+def chain(rows: List[dict]) -> List[dict]:
     """Fill ``prev``/``next`` of consecutive rows (in place) and return them."""
     for i, row in enumerate(rows):
         row['prev'] = rows[i - 1]['token'] if i > 0 else ''
@@ -35,12 +40,13 @@ def chain(rows):
     return rows
 
 
-def visibility_of(num_pts):
+def visibility_of(num_pts: int) -> str:
     """nuScenes-style visibility token '1'..'4' from the number of LiDAR points."""
     return '4' if num_pts >= 20 else '3' if num_pts >= 8 else '2' if num_pts >= 2 else '1'
 
 
-def calibration_rows(rig, tok, drive):
+def calibration_rows(rig: 'Rig', tok: Callable[..., str], drive: int
+                     ) -> Tuple[List[dict], Dict[str, str]]:
     """calibrated_sensor rows of one drive's rig, and channel -> calibration token."""
     rows, calib = [], {}
     for spec in [rig.lidar] + rig.cameras:
@@ -52,8 +58,11 @@ def calibration_rows(rig, tok, drive):
     return rows, calib
 
 
-def sensor_rows(fr, rig, tok, drive, ts, sample_tok, calib, filename, image_format,
-                write_file, ego_pose_rows, per_sensor, extra=None):
+def sensor_rows(fr: 'FrameData', rig: 'Rig', tok: Callable[..., str], drive: int,
+                ts: Union[float, int], sample_tok: str, calib: Dict[str, str],
+                filename: Callable[[Any], str], image_format: str,
+                write_file: Callable[[str, bytes], int], ego_pose_rows: list,
+                per_sensor: Dict[str, list], extra: Optional[dict] = None) -> int:
     """Write one keyframe's sensor files; append its ego_pose and sample_data rows.
 
     Args:

@@ -9,8 +9,10 @@ point does not give its depth.
 Shapes: M centreline samples, K query points.
 """
 from dataclasses import dataclass
+from typing import Sequence, Tuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial import cKDTree
 
 __all__ = ['Terrain', 'Route', 'make_route', 'ROAD_HALF_WIDTH', 'SIDEWALK_OUTER',
@@ -29,7 +31,7 @@ class Terrain:
         max_grade (float): Upper bound of the slope contributed by each wave.
     """
 
-    def __init__(self, rng, max_grade=0.05):
+    def __init__(self, rng: np.random.Generator, max_grade: float = 0.05) -> None:
         n = 4
         self.wavelength = rng.uniform(120.0, 500.0, n)
         self.direction = rng.uniform(0, np.pi, n)
@@ -37,7 +39,7 @@ class Terrain:
         self.amplitude = grade * self.wavelength / (2 * np.pi)
         self.phase = rng.uniform(0, 2 * np.pi, n)
 
-    def height(self, x, y):
+    def height(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         """(K,) terrain height at (K,) x and y."""
         x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         z = np.zeros(np.broadcast(x, y).shape)
@@ -68,7 +70,7 @@ class Route:
     crossfall: float
 
     @property
-    def length(self):
+    def length(self) -> float:
         return float(self.s[-1])
 
     def _interp(self, s):
@@ -79,7 +81,8 @@ class Route:
         z = np.interp(s, self.s, self.road_z)
         return x, y, h, z
 
-    def point(self, s, lateral=0.0):
+    def point(self, s: ArrayLike, lateral: ArrayLike = 0.0
+              ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Global (x, y, z) of the road surface at arclength s, lateral offset l.
 
         Returns:
@@ -91,14 +94,15 @@ class Route:
         y = y + np.cos(h) * lateral
         return x, y, z + self.crossfall * lateral, h
 
-    def grade(self, s):
+    def grade(self, s: ArrayLike) -> np.ndarray:
         """dz/ds of the centreline at s."""
         return np.interp(np.asarray(s, dtype=np.float64), self.s, np.gradient(self.road_z,
                                                                                self.s))
 
 
-def make_route(name, region, start_xy, start_heading, length, terrain, rng, ds=0.5,
-               max_curvature=1 / 90.0):
+def make_route(name: str, region: str, start_xy: Tuple[float, float], start_heading: float,
+               length: float, terrain: Terrain, rng: np.random.Generator, ds: float = 0.5,
+               max_curvature: float = 1 / 90.0) -> Route:
     """A route with smoothly varying curvature, whose profile follows the terrain, smoothed.
 
     Args:
@@ -137,23 +141,23 @@ def make_route(name, region, start_xy, start_heading, length, terrain, rng, ds=0
 class RoadNetwork:
     """Nearest-road queries over all routes (for the ground height and object placement)."""
 
-    def __init__(self, routes):
+    def __init__(self, routes: Sequence[Route]) -> None:
         self.routes = routes
         self.pts = np.concatenate([r.xy for r in routes])
         self.owner = np.concatenate([np.full(len(r.s), i) for i, r in enumerate(routes)])
         self.index = np.concatenate([np.arange(len(r.s)) for r in routes])
         self.tree = cKDTree(self.pts)
 
-    def nearest(self, xy):
+    def nearest(self, xy: ArrayLike) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Distance to the nearest centreline point, its route index and sample index."""
         d, i = self.tree.query(np.asarray(xy, dtype=np.float64).reshape(-1, 2))
         return d, self.owner[i], self.index[i]
 
-    def clearance(self, xy):
+    def clearance(self, xy: ArrayLike) -> np.ndarray:
         """(K,) xy distance to the nearest road centreline."""
         return self.nearest(xy)[0]
 
-    def ground_height(self, xy, terrain):
+    def ground_height(self, xy: ArrayLike, terrain: Terrain) -> np.ndarray:
         """(K,) ground height: the road surface near roads, blended into the terrain."""
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
         d, owner, idx = self.nearest(xy)

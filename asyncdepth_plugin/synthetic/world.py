@@ -12,13 +12,25 @@ Layouts:
   scene, named by its date.
 """
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, List, Tuple, Union
 
 import numpy as np
 
-from .objects import REFLECT, agent_boxes, agent_pose, place_static, place_traffic, rotation_zyx
+from .objects import (
+    REFLECT,
+    Agent,
+    agent_boxes,
+    agent_pose,
+    place_static,
+    place_traffic,
+    rotation_zyx,
+)
 from .scene import EmbreeMesh, MeshBuilder, RayScene, build_static_mesh
 from .sensors import Lighting, ithaca_rig, lyft_rig
 from .terrain import RoadNetwork, Terrain, make_route
+
+if TYPE_CHECKING:
+    from .presets import Preset
 
 __all__ = ['SynthTown', 'Traversal', 'EGO_LANE']
 
@@ -65,7 +77,8 @@ class SynthTown:
         region_cut_y (float): The y of the line between the two Lyft regions.
     """
 
-    def __init__(self, seed, preset, fmt='lyft', region_cut_y=1000.0):
+    def __init__(self, seed: int, preset: 'Preset', fmt: str = 'lyft',
+                 region_cut_y: float = 1000.0) -> None:
         if fmt not in ('lyft', 'ithaca365'):
             raise ValueError(f"fmt must be 'lyft' or 'ithaca365', got {fmt!r}")
         self.seed, self.preset, self.fmt, self.cut = int(seed), preset, fmt, region_cut_y
@@ -139,12 +152,13 @@ class SynthTown:
         return out
 
     # ------------------------------------------------------------------ driving
-    def ego_arclength(self, trav, t):
+    def ego_arclength(self, trav: Traversal, t: Union[float, np.ndarray]
+                      ) -> Union[float, np.ndarray]:
         """Ego arclength at time(s) t: mean speed with a slow speed variation."""
         omega = 2 * np.pi / 12.0
         return trav.s_start + trav.speed * t + trav.speed_amp / omega * np.sin(omega * t)
 
-    def frame_times(self, trav):
+    def frame_times(self, trav: Traversal) -> Tuple[np.ndarray, np.ndarray]:
         """Keyframe times (s from the drive's start) and ego arclengths, (K,) each.
 
         Lyft: every ``1 / frame_hz`` seconds. Ithaca365: when the ego passes the places
@@ -164,7 +178,7 @@ class SynthTown:
         times = np.interp(places, s_grid, grid)
         return times, places
 
-    def ego2global(self, trav, s):
+    def ego2global(self, trav: Traversal, s: float) -> np.ndarray:
         """(4, 4) ego pose at arclength s: on the road surface, pitch and roll following it."""
         route = self.routes[trav.route]
         lat = EGO_LANE + trav.lateral
@@ -177,7 +191,7 @@ class SynthTown:
         return m
 
     # ------------------------------------------------------------------ scene at an instant
-    def static_scene(self):
+    def static_scene(self) -> tuple:
         """The static mesh (built on first use)."""
         if self._static is None:
             xy = np.concatenate([r.xy for r in self.routes])
@@ -189,11 +203,11 @@ class SynthTown:
             self._static = mb.build()
         return self._static
 
-    def agents_of(self, trav):
+    def agents_of(self, trav: Traversal) -> List[Agent]:
         """Annotated objects present in a drive: its traffic and the parked cars of its route."""
         return [a for a in self.parked if a.route == trav.route] + list(trav.agents)
 
-    def agents_at(self, trav, t):
+    def agents_at(self, trav: Traversal, t: float) -> List[tuple]:
         """(agent, bottom centre (3,), heading, rotation (3, 3)) of the agents on the road
         at time t."""
         out = []
@@ -204,7 +218,7 @@ class SynthTown:
                 out.append((a, *agent_pose(a, route, t)))
         return out
 
-    def ray_scene(self, trav, t):
+    def ray_scene(self, trav: Traversal, t: float) -> RayScene:
         """RayScene of the static world plus the traffic at time t."""
         mb = MeshBuilder()
         route = self.routes[trav.route]
