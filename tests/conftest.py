@@ -3,6 +3,7 @@ import os.path as osp
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 REPO = osp.dirname(osp.dirname(osp.abspath(__file__)))
@@ -101,3 +102,37 @@ def ithaca_data_root(prepared_ithaca, tmp_path_factory):
     raw, out, _ = prepared_ithaca
     return _data_root(tmp_path_factory, 'data_ithaca', {'synthtown-ithaca365': raw,
                                                         'ithaca365': out})
+
+
+@pytest.fixture(scope='session')
+def lyft_db(synthtown_lyft):
+    """The Lyft SDK's view of SynthTown tiny (Lyft layout)."""
+    from lyft_dataset_sdk.lyftdataset import LyftDataset
+    root = osp.join(synthtown_lyft[0], 'v1.01-train')
+    return LyftDataset(data_path=root, json_path=osp.join(root, 'v1.01-train'), verbose=False)
+
+
+def rot_z(a):
+    """(3, 3) rotation by ``a`` rad about z."""
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def cam2ego_of(yaw, t=(1.5, 0.0, 1.6)):
+    """(4, 4) pose of a camera (x right, y down, z forward) looking along ego x rotated by
+    ``yaw`` about z, at ``t`` (ego: x forward, y left, z up)."""
+    cam_axes = np.array([[0, 0, 1], [-1, 0, 0], [0, -1, 0]], dtype=float)
+    m = np.eye(4)
+    m[:3, :3] = rot_z(yaw) @ cam_axes
+    m[:3, 3] = t
+    return m
+
+
+def check_token_chain(rows, first=None, last=None):
+    """``prev`` / ``next`` of consecutive table rows link them, end to end; with ``first``
+    and ``last``, the chain starts and ends at those tokens."""
+    assert rows[0]['prev'] == '' and rows[-1]['next'] == ''
+    for a, b in zip(rows, rows[1:]):
+        assert a['next'] == b['token'] and b['prev'] == a['token']
+    if first is not None:
+        assert rows[0]['token'] == first and rows[-1]['token'] == last

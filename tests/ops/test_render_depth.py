@@ -131,8 +131,8 @@ def _scan_sample(**kw):
 
 
 def test_chunk_culling_is_exact_on_scan_ordered_and_shuffled_points():
-    from projects.synthtown_study.synthtown_study.benchmarks import numpy_zbuffer
     from asyncdepth_plugin.ops.render_depth import CHUNK, _visible_chunks
+    from projects.synthtown_study.synthtown_study.benchmarks import numpy_zbuffer
     pts, l2i = _scan_sample(traversals=2, beams=16, columns=301)
     pts = pts[:-7]                                       # a tail shorter than a chunk
     assert len(pts) % CHUNK != 0

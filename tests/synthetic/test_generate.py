@@ -113,3 +113,10 @@ def test_drives_sets_how_many_past_traversals_a_training_sample_has(tmp_path):
         counts[split] = [len(f['past_traversals']) for f in infos['data_list']]
         assert len({f['scene'] for f in infos['data_list']}) == (6 if split == 'train' else 2)
     assert max(counts['train']) == 5 and max(counts['test']) == 7
+
+
+def test_a_negative_seed_names_the_flag(tmp_path):
+    proc = run_python(['tools/make_synthetic.py', '--seed', '-1', '--out', str(tmp_path / 'w')],
+                      timeout=120, check=False)
+    assert proc.returncode == 2 and '--seed must be >= 0' in proc.stderr
+    assert not (tmp_path / 'w').exists()

@@ -1,27 +1,21 @@
-"""The augmentation matrices and the projection: one convention, checked by hand-placed
-points, and the multi-view renderer built on them."""
+"""The projection: one convention, checked by hand-placed points through both
+augmentations, and the multi-view renderer built on it."""
 import numpy as np
 import pytest
 import torch
 from mmdet3d.registry import TRANSFORMS
-from mmdet3d.structures import LiDARInstance3DBoxes
 from mmdet3d.utils import register_all_modules
 
 import asyncdepth_plugin  # noqa: F401
 from asyncdepth_plugin.datasets.transforms.image_aug import sample_image_aug
 from asyncdepth_plugin.ops import render_depth
 from asyncdepth_plugin.structures import (
-    annotation_to_box,
     as_matrix4,
-    box_to_annotation,
-    camera_boxes_to_lidar,
     compose_lidar2img,
     image_extent,
     lidar_aug_matrix,
-    lidar_boxes_to_camera,
     multiview_lidar2img,
     project_to_image,
-    projective_pixel_map,
 )
 
 register_all_modules(init_default_scope=True)
@@ -56,28 +50,6 @@ def test_a_hand_placed_point_lands_on_the_predicted_pixel_after_both_augmentatio
     # and back: the frustum point (u d, v d, d) is the augmented point
     back = np.linalg.inv(m) @ np.array([uv[0] * q[2], uv[1] * q[2], q[2], 1.0])
     np.testing.assert_allclose(back, aug @ p, atol=1e-9)
-
-
-def test_lidar_aug_order_rotate_scale_flip_translate():
-    m = lidar_aug_matrix(rotation=np.pi / 2, scale=2.0, flip_x=True, translation=[1, 2, 3])
-    # (1, 0, 0) -> rotate (0, 1, 0) -> scale (0, 2, 0) -> flip x (0, 2, 0) -> + t
-    np.testing.assert_allclose(m @ [1, 0, 0, 1], [1, 4, 3, 1], atol=1e-12)
-    m = lidar_aug_matrix(flip_x=True, flip_y=True)
-    np.testing.assert_allclose(m @ [1, 2, 3, 1], [-1, -2, 3, 1])
-    # a box moved by the same matrix (mmdet3d's own box ops) keeps its centre on the points
-    boxes = LiDARInstance3DBoxes(torch.tensor([[5.0, 2.0, -1.0, 4, 2, 1.5, 0.3]]))
-    rot = lidar_aug_matrix(rotation=0.4)
-    boxes.rotate(torch.tensor(0.4))        # mmdet3d: counter-clockwise by the angle
-    c = rot @ np.array([5.0, 2.0, -1.0, 1.0])
-    np.testing.assert_allclose(boxes.tensor[0, :3].numpy(), c[:3], atol=1e-5)
-    np.testing.assert_allclose(boxes.tensor[0, 6].item(), 0.7, atol=1e-6)
-
-
-def test_projective_pixel_map_refuses_a_matrix_that_touches_depth():
-    bad = np.eye(4)
-    bad[2, 2] = 2.0
-    with pytest.raises(ValueError, match='depth untouched'):
-        projective_pixel_map(bad)
 
 
 def test_project_to_image_and_extent():
@@ -150,21 +122,3 @@ def test_multi_view_renderer_and_view_transform_read_the_intrinsics_alike():
             fn(dict(both))
     with pytest.raises(ValueError, match='sample 7: 2 lidar2cam but 1 cam2img'):
         multiview_lidar2img(dict(results, lidar2cam=[LIDAR2CAM_FRONT] * 2))
-
-
-def test_box_conventions_round_trip():
-    box = annotation_to_box([10.0, -2.0, 1.0], [2.0, 4.5, 1.6], 0.4)   # size (w, l, h)
-    np.testing.assert_allclose(box, [10.0, -2.0, 0.2, 4.5, 2.0, 1.6, 0.4])  # bottom, (l, w, h)
-    centre, size = box_to_annotation(box[:3], box[3:6])
-    np.testing.assert_allclose(centre, [10.0, -2.0, 1.0])
-    assert size == [2.0, 4.5, 1.6]
-    # a camera yawed 30 degrees: camera boxes and back keep centre, size and heading
-    yaw = np.deg2rad(30)
-    rz = np.array([[np.cos(yaw), -np.sin(yaw), 0, 0], [np.sin(yaw), np.cos(yaw), 0, 0],
-                   [0, 0, 1, 0], [0, 0, 0, 1]])
-    lidar2cam = LIDAR2CAM_FRONT @ rz.T
-    cam = lidar_boxes_to_camera(np.array([box]), lidar2cam)
-    assert cam.tensor.shape == (1, 7)
-    np.testing.assert_allclose(cam.tensor[0, 3:6].numpy(), [4.5, 1.6, 2.0], rtol=1e-6)
-    back = camera_boxes_to_lidar(cam, np.linalg.inv(lidar2cam))
-    np.testing.assert_allclose(back.tensor[0].numpy(), box, atol=1e-5)

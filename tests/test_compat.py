@@ -1,4 +1,6 @@
-"""The stock mmdet3d FCOS3D trains, predicts, checkpoints and resumes through the Runner."""
+"""The shims for the pinned stack at work: the stock mmdet3d FCOS3D trains, predicts,
+checkpoints and resumes through the Runner (the trusted checkpoint loader), trains on two
+CPU ranks, and configs inherit the shipped ones as ``asyncdepth_plugin::...``."""
 import glob
 import os
 import os.path as osp
@@ -9,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 import torch
-from conftest import REPO, SMOKE_R18, SMOKE_R101
+from conftest import REPO, SMOKE_R18, SMOKE_R101, run_python
 from mmdet3d.registry import DATASETS, HOOKS
 from mmdet3d.structures import CameraInstance3DBoxes
 from mmengine.config import Config
@@ -134,3 +136,54 @@ def test_distributed_training_two_cpu_ranks(tmp_path):
     assert 'GPU number: 2' in text  # mmengine's name for the world size
     ckpt = load_trusted_local_checkpoint(str(work / 'iter_2.pth'))
     assert all(np.isfinite(v.float().numpy()).all() for v in ckpt['state_dict'].values())
+
+
+def test_the_checkpoint_loader_logs_its_name(tmp_path, monkeypatch):
+    from mmengine.runner import checkpoint
+    path = str(tmp_path / 'c.pth')
+    torch.save(dict(state_dict=dict(w=torch.zeros(1))), path)
+    logged = []
+    monkeypatch.setattr(checkpoint, 'print_log', lambda msg, **kw: logged.append(msg))
+    checkpoint.CheckpointLoader.load_checkpoint(path)
+    assert any('by local_trusted backend' in m for m in logged), logged
+
+
+def test_configs_inherit_through_the_package_scope(tmp_path):
+    """``asyncdepth_plugin::`` bases resolve to the shipped .mim/configs (editable or not)."""
+    from mmengine.config import Config
+
+    import asyncdepth_plugin  # noqa: F401
+    cfg = tmp_path / 'child.py'
+    cfg.write_text("_base_ = ['asyncdepth_plugin::smoke/"
+                   "fcos3d_r18_fpn_head-gn_1xb2-20it_random-mono3d.py']\n"
+                   "model = dict(bbox_head=dict(num_classes=5))\n")
+    loaded = Config.fromfile(str(cfg))
+    assert loaded.model.backbone.depth == 18
+    assert loaded.model.bbox_head.num_classes == 5
+    assert loaded.train_dataloader.dataset.type == 'RandomMono3DDataset'
+    # mmengine tags the inherited type dicts with the package's scope: they must build
+    assert loaded.train_dataloader.dataset._scope_ == 'asyncdepth_plugin'
+    from mmdet3d.registry import DATASETS, MODELS
+    from mmengine.registry import init_default_scope
+    init_default_scope('mmdet3d')
+    model = MODELS.build(loaded.model)
+    assert type(model).__name__ == 'FCOSMono3D' and model.bbox_head.num_classes == 5
+    dataset = DATASETS.build(loaded.train_dataloader.dataset)
+    assert type(dataset).__name__ == 'RandomMono3DDataset' and len(dataset) > 0
+    assert dataset[0]['inputs']['img'].shape[0] == 3      # its pipeline built and ran
+
+
+def test_a_child_config_trains_with_our_train_py_and_mmdet3d_s(tmp_path, repo_root):
+    """One iteration from a child config: ``asyncdepth_plugin::`` bases with the plugin's
+    tools/train.py, path bases with mmdet3d's own (which reads the config before any
+    plugin is imported, so mmengine cannot resolve ``asyncdepth_plugin::`` there)."""
+    import mmdet3d
+    smoke = 'smoke/fcos3d_r18_fpn_head-gn_1xb2-20it_random-mono3d.py'
+    mmdet3d_train = osp.join(osp.dirname(mmdet3d.__file__), '.mim', 'tools', 'train.py')
+    for name, base, train in (
+            ('scope', f'asyncdepth_plugin::{smoke}', 'tools/train.py'),
+            ('path', osp.join(repo_root, 'configs', smoke), mmdet3d_train)):
+        cfg = tmp_path / f'{name}.py'
+        cfg.write_text(f"_base_ = [{base!r}]\ntrain_cfg = dict(max_iters=1, val_interval=10)\n")
+        run_python([train, str(cfg), '--work-dir', str(tmp_path / name)], timeout=300)
+        assert (tmp_path / name / 'iter_1.pth').is_file()

@@ -1,11 +1,12 @@
-"""LoadPastTraversals and PastTraversalNoise on SynthTown tiny, through the dataset."""
+"""LoadPastTraversals and PastTraversalNoise on SynthTown tiny, through the dataset; a
+missing store frame names the sample."""
 import os.path as osp
 
 import numpy as np
 import pytest
 from mmdet3d.registry import DATASETS, TRANSFORMS
 
-from asyncdepth_plugin.datasets.traversals.store import read_frame
+from asyncdepth_plugin.datasets.traversals.store import StoreError, read_frame
 
 
 @pytest.fixture(scope='module')
@@ -99,3 +100,13 @@ def test_noise_translation_and_yaw(sample):
     assert rot['past_noise']['yaw'] != 0.0
     with pytest.raises(ValueError, match='sigma'):
         TRANSFORMS.build(dict(type='PastTraversalNoise', sigma_t=-1))
+
+
+def test_a_missing_store_frame_names_the_sample(tmp_path):
+    load = TRANSFORMS.build(dict(type='LoadPastTraversals', num_traversals=1))
+    results = dict(sample_idx=3, token='frame-3', cam_name='CAM_FRONT',
+                   traversal_store=str(tmp_path), lidar2global=np.eye(4),
+                   past_traversals=[dict(scene='drive-2', frames=['ab' + '0' * 30])])
+    with pytest.raises(StoreError, match=r'sample 3 \(frame-3, CAM_FRONT\), past traversal '
+                                         r'of scene drive-2: past frame ab0+ is not in'):
+        load(results)

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 from mmdet3d.registry import DATASETS
 from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
-from mmengine.registry import init_default_scope
 
 
 def build(kind, raw_root, out, split, load_type, test_mode=True, **kw):
@@ -58,16 +57,6 @@ def test_monocular_samples_one_per_camera(prepared_lyft):
     assert sum(len(ds.get_data_info(i)['ann_info']['gt_labels_3d']) for i in range(60)) > 0
 
 
-def test_the_frame_token_is_packed_for_the_metric(prepared_lyft):
-    raw, out, _ = prepared_lyft
-    init_default_scope('mmdet3d')
-    ds = build('LyftResplitDataset', raw, out, 'test', 'mv_image_based',
-               pipeline=[dict(type='LoadImageFromFileMono3D'),
-                         dict(type='PackAsyncDepthInputs', keys=['img'])])
-    frame = mmengine.load(ds.ann_file)['data_list'][0]
-    assert ds[0]['data_samples'].metainfo['token'] == frame['token']
-
-
 def test_test_mode_never_replaces_a_sample(prepared_lyft):
     raw, out, _ = prepared_lyft
     ds = build('LyftResplitDataset', raw, out, 'test', 'frame_based', filter_empty_gt=True)
@@ -80,23 +69,6 @@ def test_bad_load_type_is_refused(prepared_lyft):
     raw, out, _ = prepared_lyft
     with pytest.raises(ValueError, match='load_type'):
         build('LyftResplitDataset', raw, out, 'test', 'per_camera')
-
-
-def test_cam_instances_carry_their_frame_instance_lidar_point_count(prepared_ithaca):
-    raw, out, _ = prepared_ithaca
-    checked, counts = 0, set()
-    for frame in mmengine.load(osp.join(out, 'ithaca365_infos_train.pkl'))['data_list']:
-        bottoms = np.array([i['bbox_3d'][:3] for i in frame['instances']]).reshape(-1, 3)
-        for cam, insts in frame['cam_instances'].items():
-            cam2lidar = np.linalg.inv(np.asarray(frame['images'][cam]['lidar2cam']))
-            for inst in insts:
-                b = cam2lidar[:3, :3] @ np.asarray(inst['bbox_3d'][:3]) + cam2lidar[:3, 3]
-                j = int(np.argmin(np.linalg.norm(bottoms - b, axis=1)))
-                assert np.linalg.norm(bottoms[j] - b) < 1e-3      # the same object
-                assert inst['num_lidar_pts'] == frame['instances'][j]['num_lidar_pts']
-                checked += 1
-                counts.add(inst['num_lidar_pts'])
-    assert checked > 20 and len(counts) > 5
 
 
 def _infos_with_counts(out, tmp_path, counts):
@@ -159,3 +131,10 @@ def test_min_lidar_pts_refuses_old_infos_and_bad_values(prepared_ithaca, tmp_pat
     assert len(DATASETS.build(dict(cfg, min_lidar_pts=0))) > 0    # the default reads them
     with pytest.raises(ValueError, match='min_lidar_pts'):
         DATASETS.build(dict(cfg, min_lidar_pts=-1))
+
+
+def test_a_mono_image_loader_on_frame_based_samples_says_which_load_type(tmp_path):
+    with pytest.raises(ValueError, match="LoadImageFromFileMono3D.*load_type='mv_image_based'"):
+        DATASETS.build(dict(type='LyftResplitDataset', ann_file=str(tmp_path / 'none.pkl'),
+                            load_type='frame_based',
+                            pipeline=[dict(type='LoadImageFromFileMono3D')]))

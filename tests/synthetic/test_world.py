@@ -3,12 +3,10 @@
 Everything is read back from the generated files through the Lyft SDK; the world is
 regenerated from its seed only to know the true static surfaces and camera depths.
 """
-import os.path as osp
 
 import numpy as np
 import pytest
 import torch
-from lyft_dataset_sdk.lyftdataset import LyftDataset
 from mmcv.ops import points_in_boxes_cpu
 
 from asyncdepth_plugin.datasets.converters import global_boxes_of, sensor_poses
@@ -18,40 +16,34 @@ from asyncdepth_plugin.synthetic.sensors import render_camera
 
 
 @pytest.fixture(scope='module')
-def lyft(synthtown_lyft):
-    root = osp.join(synthtown_lyft[0], 'v1.01-train')
-    return LyftDataset(data_path=root, json_path=osp.join(root, 'v1.01-train'), verbose=False)
-
-
-@pytest.fixture(scope='module')
 def world():
     return SynthTown(0, get_preset('tiny'), 'lyft')
 
 
-def sensor2global(lyft, sd_token):
-    s2e, e2g, _, cs = sensor_poses(lyft, sd_token)
+def sensor2global(lyft_db, sd_token):
+    s2e, e2g, _, cs = sensor_poses(lyft_db, sd_token)
     return e2g @ s2e, e2g, cs
 
 
-def scene_samples(lyft, name):
-    scene = next(s for s in lyft.scene if s['name'] == name)
+def scene_samples(lyft_db, name):
+    scene = next(s for s in lyft_db.scene if s['name'] == name)
     out, tok = [], scene['first_sample_token']
     while tok:
-        out.append(lyft.get('sample', tok))
+        out.append(lyft_db.get('sample', tok))
         tok = out[-1]['next']
     return out
 
 
-def lidar_global(lyft, sample):
+def lidar_global(lyft_db, sample):
     sd_tok = sample['data']['LIDAR_TOP']
-    path = lyft.get_sample_data_path(sd_tok)
+    path = lyft_db.get_sample_data_path(sd_tok)
     pts = np.fromfile(path, dtype=np.float32).reshape(-1, 5)
-    l2g, e2g, _ = sensor2global(lyft, sd_tok)
+    l2g, e2g, _ = sensor2global(lyft_db, sd_tok)
     return pts, pts[:, :3].astype(np.float64) @ l2g[:3, :3].T + l2g[:3, 3], e2g
 
 
-def gt_boxes_global(lyft, sample):
-    return global_boxes_of(lyft, sample)[0]
+def gt_boxes_global(lyft_db, sample):
+    return global_boxes_of(lyft_db, sample)[0]
 
 
 def in_boxes(points, boxes, margin=0.0):
@@ -67,21 +59,21 @@ def in_boxes(points, boxes, margin=0.0):
 
 
 @pytest.mark.parametrize('frame', [5, 12])
-def test_static_points_of_two_drives_lie_on_the_same_surfaces(lyft, world, frame):
+def test_static_points_of_two_drives_lie_on_the_same_surfaces(lyft_db, world, frame):
     static = RayScene(world.static_scene())
-    a = scene_samples(lyft, 'north-0-drive00')[frame]
-    _, pts_a, e2g_a = lidar_global(lyft, a)
-    origin_a = sensor2global(lyft, a['data']['LIDAR_TOP'])[0][:3, 3]
+    a = scene_samples(lyft_db, 'north-0-drive00')[frame]
+    _, pts_a, e2g_a = lidar_global(lyft_db, a)
+    origin_a = sensor2global(lyft_db, a['data']['LIDAR_TOP'])[0][:3, 3]
     # the frame of drive 1 closest to this one: same place, other traffic, other pose
-    b = min(scene_samples(lyft, 'north-0-drive01'),
-            key=lambda s: np.linalg.norm(lidar_global(lyft, s)[2][:2, 3] - e2g_a[:2, 3]))
-    _, pts_b, e2g_b = lidar_global(lyft, b)
-    origin_b = sensor2global(lyft, b['data']['LIDAR_TOP'])[0][:3, 3]
+    b = min(scene_samples(lyft_db, 'north-0-drive01'),
+            key=lambda s: np.linalg.norm(lidar_global(lyft_db, s)[2][:2, 3] - e2g_a[:2, 3]))
+    _, pts_b, e2g_b = lidar_global(lyft_db, b)
+    origin_b = sensor2global(lyft_db, b['data']['LIDAR_TOP'])[0][:3, 3]
     assert np.linalg.norm(e2g_a[:2, 3] - e2g_b[:2, 3]) < 3.0
     assert not np.allclose(e2g_a, e2g_b)   # different pose (speed, lateral offset)
     rng = np.random.default_rng(0)
     for sample, pts, origin in ((a, pts_a, origin_a), (b, pts_b, origin_b)):
-        moving = in_boxes(pts, gt_boxes_global(lyft, sample), margin=0.3).max(1) > 0
+        moving = in_boxes(pts, gt_boxes_global(lyft_db, sample), margin=0.3).max(1) > 0
         sub = pts[~moving]
         sub = sub[rng.choice(len(sub), size=min(2000, len(sub)), replace=False)]
         # cast the beam through each recorded point against the true static world
@@ -94,13 +86,13 @@ def test_static_points_of_two_drives_lie_on_the_same_surfaces(lyft, world, frame
         assert np.quantile(err, 0.99) < 0.06, np.quantile(err, [0.5, 0.9, 0.99])
 
 
-def test_transient_objects_differ_between_drives_but_parked_cars_stay(lyft):
+def test_transient_objects_differ_between_drives_but_parked_cars_stay(lyft_db):
     def objects(name):
         out = {}
-        for s in scene_samples(lyft, name):
+        for s in scene_samples(lyft_db, name):
             for tok in s['anns']:
-                a = lyft.get('sample_annotation', tok)
-                attrs = [lyft.get('attribute', t)['name'] for t in a['attribute_tokens']]
+                a = lyft_db.get('sample_annotation', tok)
+                attrs = [lyft_db.get('attribute', t)['name'] for t in a['attribute_tokens']]
                 out.setdefault(a['instance_token'], (np.array(a['translation'][:2]), attrs))
         return list(out.values())
     d0, d1 = objects('north-0-drive00'), objects('north-0-drive01')
@@ -114,15 +106,15 @@ def test_transient_objects_differ_between_drives_but_parked_cars_stay(lyft):
     assert all('object_action_parked' in attrs for (p, attrs), m in zip(d0, same) if m)
 
 
-def test_num_lidar_pts_is_unknown_in_lyft_tables_and_counted_in_ithaca_ones(lyft,
+def test_num_lidar_pts_is_unknown_in_lyft_tables_and_counted_in_ithaca_ones(lyft_db,
                                                                           synthtown_ithaca):
     """As the real files: Lyft annotations say -1 (tools/create_data.py counts the points,
-    tests/datasets/test_create_data.py), Ithaca365 ones hold the count of scan points."""
-    for sample in scene_samples(lyft, 'south-0-drive02')[::5]:
-        _, pts, _ = lidar_global(lyft, sample)
-        boxes = gt_boxes_global(lyft, sample)
+    tests/datasets/converters/test_frames.py), Ithaca365 ones hold the count of scan points."""
+    for sample in scene_samples(lyft_db, 'south-0-drive02')[::5]:
+        _, pts, _ = lidar_global(lyft_db, sample)
+        boxes = gt_boxes_global(lyft_db, sample)
         assert (in_boxes(pts, boxes) > 0).sum() > 10
-        assert {lyft.get('sample_annotation', t)['num_lidar_pts'] for t in sample['anns']} \
+        assert {lyft_db.get('sample_annotation', t)['num_lidar_pts'] for t in sample['anns']} \
             == {-1}
     from asyncdepth_plugin.datasets import Ithaca365Tables
     db = Ithaca365Tables(synthtown_ithaca[0])
@@ -130,17 +122,17 @@ def test_num_lidar_pts_is_unknown_in_lyft_tables_and_counted_in_ithaca_ones(lyft
     assert min(counts) >= 0 and max(counts) > 10
 
 
-def test_projected_lidar_depth_matches_the_camera_ray_depth(lyft, world, synthtown_lyft):
+def test_projected_lidar_depth_matches_the_camera_ray_depth(lyft_db, world, synthtown_lyft):
     name, k = 'north-0-drive01', 7
-    sample = scene_samples(lyft, name)[k]
+    sample = scene_samples(lyft_db, name)[k]
     trav = next(t for t in world.traversals if t.route == 0 and t.k == 1)
     times, _ = world.frame_times(trav)
     scene = world.ray_scene(trav, times[k])
-    _, pts, _ = lidar_global(lyft, sample)
+    _, pts, _ = lidar_global(lyft_db, sample)
     checked = 0
     for cam in ('CAM_FRONT', 'CAM_BACK_LEFT'):
-        c2g, _, cs = sensor2global(lyft, sample['data'][cam])
-        sd = lyft.get('sample_data', sample['data'][cam])
+        c2g, _, cs = sensor2global(lyft_db, sample['data'][cam])
+        sd = lyft_db.get('sample_data', sample['data'][cam])
         K = np.array(cs['camera_intrinsic'])
         hw = (sd['height'], sd['width'])
         _, depth = render_camera(scene, c2g, K, hw, trav.light)
@@ -171,24 +163,14 @@ def test_projected_lidar_depth_matches_the_camera_ray_depth(lyft, world, synthto
     assert checked == 2
 
 
-def test_vehicle_boxes_tilt_with_the_road_and_pedestrians_stand_upright(lyft):
+def test_vehicle_boxes_tilt_with_the_road_and_pedestrians_stand_upright(lyft_db):
     """The annotation quaternions carry the road's pitch and roll (as real Lyft boxes do),
     so a converter that drops the tilt would be caught by the devkit comparison."""
     from pyquaternion import Quaternion
     tilt = {}
-    for a in lyft.sample_annotation:
+    for a in lyft_db.sample_annotation:
         r = Quaternion(a['rotation']).rotation_matrix
         tilt.setdefault(a['category_name'], []).append(np.degrees(np.arccos(np.clip(r[2, 2],
                                                                                    -1, 1))))
     assert max(tilt['car']) > 0.5 and np.median(tilt['car']) > 0.2
     assert max(tilt.get('pedestrian', [0.0])) < 1e-3                 # degrees
-
-
-def test_points_in_a_tilted_box_are_counted_in_its_own_frame():
-    from asyncdepth_plugin.synthetic.objects import rotation_zyx
-    from asyncdepth_plugin.synthetic.simulate import count_points_in_boxes
-    rot = rotation_zyx(0.3, pitch=np.deg2rad(-10))           # nose up
-    box = dict(bottom=np.zeros(3), size=np.array([4.0, 2.0, 1.5]), rotation=rot)
-    top_front = rot @ np.array([1.9, 0.0, 1.45])             # inside, near the top front
-    upright_only = rotation_zyx(0.3) @ np.array([1.9, 0.0, 0.02])   # below the tilted floor
-    assert count_points_in_boxes(np.stack([top_front, upright_only]), [box]) == [1]

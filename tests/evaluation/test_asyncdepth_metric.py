@@ -1,138 +1,19 @@
-"""Per-camera merging, the FOV filter, and the registered metric end to end."""
+"""The registered metric end to end: monocular and LiDAR-frame predictions, the info
+file's labels, frames matched by token, bad input named."""
 import json
 
 import mmengine
 import numpy as np
 import pytest
 import torch
+from conftest import cam2ego_of, rot_z
 from mmdet3d.registry import METRICS
 from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes, LiDARInstance3DBoxes
 from PIL import Image
 
 from asyncdepth_plugin.evaluation import asyncdepth_metric as metric_module
-from asyncdepth_plugin.evaluation import (
-    boxes_visible_in_camera,
-    camera_boxes_to_ego,
-    merge_camera_predictions,
-)
-from asyncdepth_plugin.structures import transform_lidar_boxes
 
 
-def rot_z(a):
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-
-
-# ego (x fwd, y left, z up) <- camera (x right, y down, z fwd), looking along ego x
-CAM_AXES = np.array([[0, 0, 1], [-1, 0, 0], [0, -1, 0]], dtype=float)
-
-
-def cam2ego_of(yaw, t=(1.5, 0.0, 1.6)):
-    m = np.eye(4)
-    m[:3, :3] = rot_z(yaw) @ CAM_AXES
-    m[:3, 3] = t
-    return m
-
-
-def nearest_corner_error(a, b):
-    """Max over corners of a of the distance to the nearest corner of b; (8, 3) each."""
-    d = np.linalg.norm(a[:, None] - b[None], axis=-1)
-    return d.min(1).max()
-
-
-@pytest.mark.parametrize('cam_yaw', [0.0, np.pi / 3, -2.0, np.pi])
-def test_camera_boxes_to_ego_moves_every_corner(cam_yaw):
-    boxes = CameraInstance3DBoxes(torch.tensor([[2.0, 1.2, 15.0, 4.2, 1.6, 1.9, 0.4],
-                                                [-3.0, 1.0, 8.0, 0.8, 1.7, 0.6, -2.5]]))
-    cam2ego = cam2ego_of(cam_yaw)
-    ego = camera_boxes_to_ego(boxes, cam2ego)
-    assert isinstance(ego, LiDARInstance3DBoxes)
-    for i in range(2):
-        c_cam = boxes.corners[i].numpy().astype(float)
-        expected = c_cam @ cam2ego[:3, :3].T + cam2ego[:3, 3]
-        assert nearest_corner_error(expected, ego.corners[i].numpy()) < 1e-4
-
-
-def test_transform_lidar_boxes_round_trip_and_yaw():
-    boxes = np.array([[5.0, 2.0, -1.0, 4.0, 2.0, 1.5, 0.3]])
-    lidar2ego = np.eye(4)
-    lidar2ego[:3, :3] = rot_z(np.pi)  # Lyft LIDAR_TOP is yawed 180 degrees from ego
-    lidar2ego[:3, 3] = [1.0, 0.0, 1.8]
-    ego = transform_lidar_boxes(boxes, lidar2ego)
-    np.testing.assert_allclose(ego[0, :3], [-4.0, -2.0, 0.8], atol=1e-9)
-    assert np.isclose(np.cos(ego[0, 6] - (0.3 + np.pi)), 1.0)
-    back = transform_lidar_boxes(ego, np.linalg.inv(lidar2ego))
-    np.testing.assert_allclose(back[:, :6], boxes[:, :6], atol=1e-9)
-    assert np.isclose(np.cos(back[0, 6] - 0.3), 1.0)
-    assert boxes[0, 0] == 5.0  # input untouched
-    with pytest.raises(ValueError, match='shape'):
-        transform_lidar_boxes(np.zeros((2, 5)), lidar2ego)
-
-
-def test_a_tilted_frame_keeps_the_annotated_centre():
-    """A LiDAR tilted 3 degrees against the ground (as the real LIDAR_TOP): the box's
-    gravity centre moves as a point; the bottom is h/2 below it along the new z."""
-    from pyquaternion import Quaternion
-    tilt = Quaternion(axis=[1.0, 0.3, 0.0], degrees=3.0).rotation_matrix
-    lidar2global = np.eye(4)
-    lidar2global[:3, :3] = tilt @ rot_z(2.0)
-    lidar2global[:3, 3] = [100.0, -40.0, 2.0]
-    centre_g = np.array([130.0, -35.0, 1.2])
-    box_g = np.array([[*centre_g[:2], centre_g[2] - 0.75, 4.0, 2.0, 1.5, 0.4]])
-    box_l = transform_lidar_boxes(box_g, np.linalg.inv(lidar2global))
-    centre_l = np.linalg.inv(lidar2global) @ np.append(centre_g, 1.0)
-    gravity = LiDARInstance3DBoxes(torch.tensor(box_l)).gravity_center.numpy()[0]
-    np.testing.assert_allclose(gravity, centre_l[:3], atol=1e-6)
-    # back to global: the same box
-    np.testing.assert_allclose(transform_lidar_boxes(box_l, lidar2global)[0, :6],
-                               box_g[0, :6], atol=1e-9)
-
-
-def test_merge_removes_cross_camera_duplicates_per_class():
-    car = CameraInstance3DBoxes(torch.tensor([[0.0, 1.5, 20.0, 4.0, 1.5, 1.8, 0.0]]))
-    # the same car seen by a second camera yawed 30 degrees: express it in that camera
-    cam_a, cam_b = cam2ego_of(0.0), cam2ego_of(np.pi / 6)
-    car_in_b = car.convert_to(Box3DMode.LIDAR, rt_mat=torch.tensor(cam_a, dtype=torch.float32),
-                              correct_yaw=True)
-    # LiDAR-type box in ego -> camera b: back through inv(cam_b)
-    ego2b = torch.tensor(np.linalg.inv(cam_b), dtype=torch.float32)
-    car_b = car_in_b.convert_to(Box3DMode.CAM, rt_mat=ego2b, correct_yaw=True)
-    per_camera = [
-        dict(bboxes_3d=car, scores_3d=torch.tensor([0.9]), labels_3d=torch.tensor([0]),
-             cam2ego=cam_a),
-        dict(bboxes_3d=CameraInstance3DBoxes(torch.cat([car_b.tensor, car_b.tensor,
-                                                        car_b.tensor])),
-             scores_3d=torch.tensor([0.6, 0.5, 0.005]), labels_3d=torch.tensor([0, 1, 1]),
-             cam2ego=cam_b),
-    ]
-    out = merge_camera_predictions(per_camera, num_classes=2)
-    # car: the two copies overlap -> the 0.9 one stays; pedestrian-labelled copy is another
-    # class -> kept; the 0.005 one is under the 0.01 score threshold.
-    assert sorted(out['scores_3d'].tolist()) == pytest.approx([0.5, 0.9])
-    assert sorted(out['labels_3d'].tolist()) == [0, 1]
-    i = int(torch.argmax(out['scores_3d']))
-    np.testing.assert_allclose(out['bboxes_3d'].gravity_center[i, :2].numpy(), [21.5, 0.0],
-                               atol=1e-4)
-    capped = merge_camera_predictions(per_camera, num_classes=2, max_num=1)
-    assert len(capped['scores_3d']) == 1 and capped['scores_3d'][0] == pytest.approx(0.9)
-    empty = merge_camera_predictions([], num_classes=2)
-    assert len(empty['bboxes_3d']) == 0
-
-
-def test_fov_rule():
-    cam2img = np.array([[500.0, 0, 320], [0, 500.0, 240], [0, 0, 1]])
-    ego2cam = np.linalg.inv(cam2ego_of(0.0, t=(0.0, 0.0, 0.0)))
-    boxes = LiDARInstance3DBoxes(torch.tensor([
-        [10.0, 0.0, -1.0, 4.0, 2.0, 1.5, 0.0],    # ahead: visible
-        [-10.0, 0.0, -1.0, 4.0, 2.0, 1.5, 0.0],   # behind
-        [10.0, 60.0, -1.0, 4.0, 2.0, 1.5, 0.0],   # far outside the image on the left
-        [0.5, 0.0, -1.0, 4.0, 2.0, 1.5, 0.0],     # straddles the camera plane
-    ]))
-    vis = boxes_visible_in_camera(boxes.corners.numpy(), ego2cam, cam2img, (480, 640))
-    assert vis.tolist() == [True, False, False, False]
-
-
-# ---------------------------------------------------------------- the registered metric
 def _write_infos(path, cam2ego_front):
     lidar2ego = np.eye(4)
     lidar2ego[:3, :3] = rot_z(np.pi)
@@ -285,3 +166,12 @@ def test_metric_matches_frames_by_token_not_by_index(tmp_path, monkeypatch):
     with pytest.raises(ValueError, match=r'frame other-0 \(sample_idx 0\).*infos\.pkl.*'
                                          r'its sample 0 is frame frame-0'):
         run(_perfect(frames, [0, 1], ['other-0', 'frame-1']), 'c')
+
+
+def test_an_unknown_visible_camera_is_refused_when_built(tmp_path):
+    ann = str(tmp_path / 'infos.pkl')
+    mmengine.dump(dict(metainfo=dict(classes=['car']), data_list=[
+        dict(sample_idx=0, token='f0', images=dict(cam0={}, cam2={}), instances=[])]), ann)
+    with pytest.raises(KeyError, match=r"'cam9' is not a camera of .*infos\.pkl.*cam0, cam2"):
+        METRICS.build(dict(type='AsyncDepthDetMetric', ann_file=ann, visible_camera='cam9'))
+    METRICS.build(dict(type='AsyncDepthDetMetric', ann_file=ann, visible_camera='cam2'))

@@ -1,6 +1,6 @@
-"""tools/create_data.py on SynthTown tiny: splits, traversal index, store, boxes, bad input."""
+"""create_lyft / create_ithaca365 (tools/create_data.py) on SynthTown tiny: splits, history,
+the store, a complete-or-absent output, bad input named."""
 import glob
-import hashlib
 import json
 import os
 import os.path as osp
@@ -12,28 +12,16 @@ import numpy as np
 import pytest
 import torch
 from conftest import lyft_tables_copy, run_python
-from lyft_dataset_sdk.lyftdataset import LyftDataset
 from mmdet3d.registry import DATASETS
 from mmengine.registry import init_default_scope
-from pyquaternion import Quaternion
 
 from asyncdepth_plugin.datasets import Ithaca365Tables, load_lidar_bin
 from asyncdepth_plugin.datasets.converters import create_lyft, sensor_poses
-from asyncdepth_plugin.datasets.lidar_io import TruncatedLidarFileWarning
-from asyncdepth_plugin.datasets.traversals import build_store as build_store_mod
-from asyncdepth_plugin.datasets.traversals.build_store import build_store
-from asyncdepth_plugin.datasets.traversals.store import frame_path, read_frame
-from asyncdepth_plugin.structures import transform_lidar_boxes
+from asyncdepth_plugin.datasets.traversals.store import read_frame
 
 
 def infos(out, name, split):
     return mmengine.load(osp.join(out, f'{name}_infos_{split}.pkl'))
-
-
-@pytest.fixture(scope='module')
-def lyft_db(synthtown_lyft):
-    root = osp.join(synthtown_lyft[0], 'v1.01-train')
-    return LyftDataset(data_path=root, json_path=osp.join(root, 'v1.01-train'), verbose=False)
 
 
 def test_lyft_resplit_is_geographic_and_history_stays_in_its_split(prepared_lyft, lyft_db):
@@ -54,29 +42,6 @@ def test_lyft_resplit_is_geographic_and_history_stays_in_its_split(prepared_lyft
             assert {t['scene'] for t in f['past_traversals']} <= own - {f['scene']}
 
 
-@pytest.mark.parametrize('name,offsets', [('lyft', (0, -20, 20)), ('ithaca365', (0, 10, 20))])
-def test_every_sample_has_two_traversals_at_the_offsets(prepared_lyft, prepared_ithaca, name,
-                                                        offsets):
-    _, out, _ = prepared_lyft if name == 'lyft' else prepared_ithaca
-    store = osp.join(out, 'traversal_store')
-    checked = 0
-    for split in ('train', 'test'):
-        for f in infos(out, name, split)['data_list']:
-            cur = np.asarray(f['ego2global'])[:2, 3]
-            assert len(f['past_traversals']) >= 2
-            for t in f['past_traversals']:
-                assert t['scene'] != f['scene'] and len(t['frames']) == len(offsets)
-                # poses in the store are LiDAR poses; compare ego-to-ego through lidar2ego
-                l2e = np.asarray(f['lidar_points']['lidar2ego'])
-                xy = [(read_frame(store, tok)[1] @ np.linalg.inv(l2e))[:2, 3]
-                      for tok in t['frames']]
-                assert np.linalg.norm(xy[0] - cur) <= 3.0
-                for off, p in zip(offsets[1:], xy[1:]):
-                    assert abs(np.linalg.norm(p - xy[0]) - abs(off)) <= 3.0
-                checked += 1
-    assert checked > 50
-
-
 def test_store_points_match_raw_frames_in_the_current_lidar_frame(prepared_lyft, lyft_db):
     raw_root, out, summary = prepared_lyft
     f = infos(out, 'lyft', 'train')['data_list'][5]
@@ -94,26 +59,6 @@ def test_store_points_match_raw_frames_in_the_current_lidar_frame(prepared_lyft,
         assert np.abs(a - b).max() <= 0.005 * np.sqrt(3) + 1e-6   # half a 1 cm step per axis
     st = summary['storage']
     assert st['x_smaller_than_raw'] >= 7.0
-
-
-def test_boxes_to_lidar_and_back_match_the_annotations(prepared_lyft, lyft_db):
-    _, out, _ = prepared_lyft
-    n = 0
-    for f in infos(out, 'lyft', 'test')['data_list'][::7]:
-        l2g = np.asarray(f['ego2global']) @ np.asarray(f['lidar_points']['lidar2ego'])
-        # the Lyft LiDAR is yawed ~180 degrees from ego: the conversion must handle it
-        assert np.asarray(f['lidar_points']['lidar2ego'])[0, 0] < -0.99
-        for inst in f['instances']:
-            g = transform_lidar_boxes(np.array([inst['bbox_3d']]), l2g)[0]
-            a = lyft_db.get('sample_annotation', inst['ann_token'])
-            np.testing.assert_allclose(g[:2], a['translation'][:2], atol=1e-6)
-            # the annotated centre itself, through the tilted LiDAR of a graded road
-            assert g[2] + a['size'][2] / 2 == pytest.approx(a['translation'][2], abs=1e-6)
-            np.testing.assert_allclose(g[3:6], [a['size'][1], a['size'][0], a['size'][2]])
-            yaw = Quaternion(a['rotation']).yaw_pitch_roll[0]
-            assert np.cos(g[6] - yaw) == pytest.approx(1.0, abs=1e-6)
-            n += 1
-    assert n > 20
 
 
 def test_ithaca_dates_accuracy_and_history(prepared_ithaca, synthtown_ithaca):
@@ -136,54 +81,6 @@ def test_ithaca_dates_accuracy_and_history(prepared_ithaca, synthtown_ithaca):
         lidar_sd = sd_by_tok[f['lidar_points']['sample_data_token']]
         assert all(sd_by_tok[t['frames'][0]]['location_token'] == lidar_sd['location_token']
                    for t in f['past_traversals'])
-
-
-def test_store_build_killed_and_rerun_gives_the_same_files(prepared_lyft, tmp_path,
-                                                           monkeypatch, lyft_db):
-    raw_root, out, _ = prepared_lyft
-    f = infos(out, 'lyft', 'train')['data_list']
-    toks = sorted({tok for x in f[:10] for t in x['past_traversals'] for tok in t['frames']})
-    jobs = []
-    for tok in toks:
-        s2e, e2g, sd, _ = sensor_poses(lyft_db, tok)
-        jobs.append((tok, osp.join(raw_root, 'v1.01-train', sd['filename']), e2g @ s2e))
-    clean = str(tmp_path / 'clean')
-    build_store(jobs, clean, 5, progress=False)
-    real, count = build_store_mod._encode_one, [0]
-
-    def dies(job):
-        count[0] += 1
-        if count[0] == 4:
-            raise KeyboardInterrupt
-        return real(job)
-    monkeypatch.setattr(build_store_mod, '_encode_one', dies)
-    killed = str(tmp_path / 'killed')
-    with pytest.raises(KeyboardInterrupt):
-        build_store(jobs, killed, 5, progress=False)
-    # a half-written file from the kill: the rerun must not trust it
-    os.makedirs(osp.dirname(frame_path(killed, toks[-1])), exist_ok=True)
-    with open(frame_path(killed, toks[-1]), 'wb') as fh:
-        fh.write(b'ADTS\x01garbage')
-    monkeypatch.setattr(build_store_mod, '_encode_one', real)
-    stats = build_store(jobs, killed, 5, progress=False)
-    assert stats['skipped'] == 3 and stats['written'] == len(jobs) - 3
-
-    def digest(root):
-        return {t: hashlib.sha256(open(frame_path(root, t), 'rb').read()).hexdigest()
-                for t in toks}
-    assert digest(clean) == digest(killed)
-
-
-def test_truncated_bin_warns_or_errors_with_the_file_named(tmp_path):
-    path = tmp_path / 'host-a011_lidar1.bin'
-    np.arange(5 * 3 + 2, dtype=np.float32).tofile(path)
-    with pytest.warns(TruncatedLidarFileWarning, match='host-a011_lidar1.bin.*zero-padding'):
-        pts = load_lidar_bin(str(path), 5)
-    assert pts.shape == (4, 5) and pts[-1, 2:].tolist() == [0, 0, 0]
-    with pytest.warns(TruncatedLidarFileWarning, match='dropping'):
-        assert load_lidar_bin(str(path), 5, 'trim').shape == (3, 5)
-    with pytest.raises(ValueError, match='host-a011_lidar1.bin'):
-        load_lidar_bin(str(path), 5, 'error')
 
 
 def test_missing_file_and_empty_split_are_named(synthtown_lyft, prepared_lyft, tmp_path):
@@ -334,46 +231,6 @@ def test_ithaca_split_none_keeps_every_accurate_frame(synthtown_ithaca, tmp_path
         create_ithaca365(root, str(tmp_path / 'o2'), split='none', test_dates=['x'])
 
 
-def test_lidar_boxes_and_point_counts_match_the_devkit(prepared_lyft, lyft_db):
-    """LiDAR-frame boxes against lyft_dataset_sdk's own (``get_sample_data``: annotated
-    centre, sensor frame), and the point counts, which the Lyft tables leave at -1 as the
-    real ones do, against mmcv's points_in_boxes_cpu on the keyframe sweep."""
-    from mmcv.ops import points_in_boxes_cpu
-    from mmdet3d.structures import LiDARInstance3DBoxes
-    raw, out, _ = prepared_lyft
-    frames = infos(out, 'lyft', 'train')['data_list'][::9]
-    checked, with_points, tilted = 0, 0, 0
-    for f in frames:
-        sample = lyft_db.get('sample', f['token'])
-        _, boxes, _ = lyft_db.get_sample_data(sample['data']['LIDAR_TOP'])
-        by_token = {b.token: b for b in boxes}
-        pts = load_lidar_bin(osp.join(raw, 'v1.01-train', f['lidar_points']['lidar_path']), 5)
-        for inst in f['instances']:
-            ref = by_token[inst['ann_token']]
-            assert lyft_db.get('sample_annotation', inst['ann_token'])['num_lidar_pts'] == -1
-            mine = LiDARInstance3DBoxes(np.array([inst['bbox_3d']]))
-            np.testing.assert_allclose(mine.gravity_center.numpy()[0], ref.center, atol=1e-4)
-            w, l, h = ref.wlh
-            np.testing.assert_allclose(inst['bbox_3d'][3:6], [l, w, h], atol=1e-6)
-            # the heading of the box's length axis in the LiDAR frame (pyquaternion's
-            # yaw_pitch_roll, which mmdet3d's converter uses, decomposes Rx Ry Rz instead
-            # and differs by ~2e-3 rad under the LiDAR's tilt; docs/data_preparation.md)
-            rot = ref.orientation.rotation_matrix
-            yaw = np.arctan2(rot[1, 0], rot[0, 0])
-            tilted += rot[2, 2] < np.cos(np.deg2rad(0.5))    # the box tilted in the LiDAR
-            assert abs(np.sin((inst['bbox_3d'][6] - yaw) / 2)) < 5e-4      # 1e-3 rad
-            assert abs(np.sin((yaw - ref.orientation.yaw_pitch_roll[0]) / 2)) < 5e-3
-            bottom = np.array([[*ref.center[:2], ref.center[2] - h / 2, l, w, h, yaw]])
-            n = points_in_boxes_cpu(torch.tensor(pts[None, :, :3]),
-                                    torch.tensor(bottom[None], dtype=torch.float32))
-            assert inst['num_lidar_pts'] == int(n.sum())
-            assert inst['num_lidar_pts_source'] == 'keyframe sweep'
-            checked += 1
-            with_points += inst['num_lidar_pts'] > 0
-    assert checked > 20 and 0 < with_points < checked
-    assert tilted > checked // 4            # SynthTown's boxes lie on graded roads
-
-
 def test_perfect_predictions_on_the_converted_infos_score_exactly_one(prepared_lyft, tmp_path):
     from mmdet3d.registry import METRICS
     from mmdet3d.structures import LiDARInstance3DBoxes
@@ -406,12 +263,3 @@ def test_ithaca_dates_sort_in_time_order():
         '11-29-2021', '12-19-2021', '12-19-2021b', '01-17-2022', '02-03-2022c', 'x']
     assert sorted(['2022-01-17', '2021-12-19'], key=scene_date_key) == ['2021-12-19',
                                                                        '2022-01-17']
-
-
-def test_ithaca_bestpos_is_read_with_the_devkit_flat_keys():
-    sd = {'token': 'sd1', 'bestpos': {'field.pos_type.type': 56, 'field.hgt_stdev': 0.02}}
-    assert Ithaca365Tables.is_accurate(sd) and Ithaca365Tables.hgt_stdev(sd) == 0.02
-    assert not Ithaca365Tables.is_accurate(dict(sd, bestpos={'field.pos_type.type': 16}))
-    nested = {'token': 'sd2', 'bestpos': {'field': {'pos_type': {'type': 56}}}}
-    with pytest.raises(KeyError, match="sample_data sd2: no bestpos field 'field.pos_type"):
-        Ithaca365Tables.is_accurate(nested)

@@ -3,8 +3,6 @@ import glob
 import json
 import os.path as osp
 
-import pytest
-import torch
 from conftest import SMOKE_R18, run_python
 
 
@@ -32,10 +30,3 @@ def test_train_then_test_with_the_asyncdepth_metric(tmp_path):
     assert 3 <= sum(res['num_gt']['0-50'].values()) <= 12
     assert sum(res['num_pred']['0-50'].values()) > 0
     assert glob.glob(osp.join(osp.dirname(reports[0]), 'pr_car_0-50.png'))
-
-
-@pytest.mark.skipif(torch.cuda.is_available(), reason='checks the no-CUDA message')
-def test_cuda_check_without_cuda_says_so():
-    out = run_python(['tools/cuda_check.py'], timeout=120, check=False)
-    assert out.returncode != 0
-    assert 'no CUDA device here' in out.stderr and '--device cpu' in out.stderr
