@@ -1,8 +1,9 @@
 """The type-hint share script of the study project: what it counts, its exit code, and the
 library's own share (issue 28: at least 90 % of the public functions and methods)."""
+import os.path as osp
 import textwrap
 
-from conftest import run_python
+from conftest import REPO, run_python
 
 from projects.synthtown_study.synthtown_study import type_coverage
 from projects.synthtown_study.synthtown_study.type_coverage import (
@@ -137,6 +138,15 @@ def test_threshold_exit_code_and_listing(tmp_path, capsys):
     out = capsys.readouterr().out
     assert 'four' in out and '(missing: x, return)' in out
     assert 'one' not in out.split('not fully annotated')[1]
+
+
+def test_library_is_at_least_90_percent_annotated():
+    found = scan_package(osp.join(REPO, 'asyncdepth_plugin'))
+    done, total, frac = summarize(found)[-1][1:]
+    assert total > 150                              # it did find the library's functions
+    todo = [f'{i.path}:{i.line} {i.qualname}' for infos in found.values() for i in infos
+            if not i.annotated]
+    assert frac >= 0.9, f'{done}/{total} annotated; not fully annotated:\n' + '\n'.join(todo)
 
 
 def test_runs_as_a_module_from_the_repository_root():
