@@ -11,7 +11,7 @@ Convention of ``img_aug_matrix`` (BEVFusion's): a (4, 4) matrix acting on ``[u, 
 column 3 the pixel translation, depth untouched.
 """
 from types import ModuleType
-from typing import Optional, Sequence, Tuple, Union
+from typing import Optional, Tuple, Union
 
 import cv2
 import numpy as np
@@ -77,7 +77,7 @@ class RandomImageAug3D(BaseTransform):
             state, reseeded per worker by mmengine).
     """
 
-    def __init__(self, final_hw: Sequence[int], resize_lim: Tuple[float, float],
+    def __init__(self, final_hw: Tuple[int, int], resize_lim: Tuple[float, float],
                  bot_pct_lim: Tuple[float, float] = (0.0, 0.0),
                  rot_lim: Tuple[float, float] = (0.0, 0.0), rand_flip: bool = False,
                  is_train: bool = True, seed: Optional[int] = None) -> None:
