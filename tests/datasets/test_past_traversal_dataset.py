@@ -1,5 +1,6 @@
 """LyftResplitDataset / Ithaca365Dataset: multi-view and monocular, past traversals reach
-the pipeline, and in test mode no sample is ever replaced."""
+the pipeline, in test mode no sample is ever replaced, and a monocular loader on
+frame-based samples names the load type to use."""
 import os.path as osp
 
 import mmengine
@@ -7,6 +8,8 @@ import numpy as np
 import pytest
 from mmdet3d.registry import DATASETS
 from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
+
+import asyncdepth_plugin  # noqa: F401
 
 
 def build(kind, raw_root, out, split, load_type, test_mode=True, **kw):
