@@ -3,6 +3,8 @@
 Shape legend: B batch, T traversals, H x W a sample's image size, Hp x Wp the padded
 batch size.
 """
+from typing import Optional, Sequence, Tuple
+
 import torch
 import torch.nn.functional as F
 from mmdet3d.models.data_preprocessors import Det3DDataPreprocessor
@@ -24,7 +26,7 @@ class AsyncDepthDataPreprocessor(Det3DDataPreprocessor):
     to (B, T) bool. Depth maps are neither normalised nor colour-converted. Arguments: as
     Det3DDataPreprocessor."""
 
-    def simple_process(self, data, training=False):
+    def simple_process(self, data: dict, training: bool = False) -> dict:
         data = dict(data, inputs=dict(data['inputs']))      # never edit the caller's batch
         extra = {k: data['inputs'].pop(k) for k in DEPTH_MAP_KEYS + ('past_mask', )
                  if k in data['inputs']}
@@ -45,7 +47,8 @@ class AsyncDepthDataPreprocessor(Det3DDataPreprocessor):
         return out
 
 
-def pad_depth_maps(maps, padded_hw, device) -> torch.Tensor:
+def pad_depth_maps(maps: Sequence[torch.Tensor], padded_hw: Tuple[int, int],
+                   device: Optional[torch.device]) -> torch.Tensor:
     """Per-sample depth maps (..., H, W) padded on the right and bottom to ``padded_hw``
     with -1 (empty) and stacked to (B, ..., Hp, Wp)."""
     hp, wp = padded_hw

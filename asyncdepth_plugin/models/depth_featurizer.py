@@ -25,6 +25,7 @@ import torch
 import torch.nn.functional as F
 from mmdet3d.registry import MODELS
 from mmengine.model import BaseModule
+from torch import Tensor
 
 __all__ = ['DepthFeaturizer', 'DownsampleAverage', 'pool_traversals', 'encode_depth',
            'fold_views']
@@ -77,7 +78,7 @@ def fold_views(depth: torch.Tensor, mask: torch.Tensor) -> Tuple[torch.Tensor, t
                      f'{tuple(mask.shape)}')
 
 
-def pool_traversals(feats, mask, mode='mean'):
+def pool_traversals(feats: Tensor, mask: Tensor, mode: str = 'mean') -> Tensor:
     """Order-invariant pooling over traversals.
 
     Args:
@@ -123,12 +124,15 @@ class DepthFeaturizer(BaseModule):
     """
 
     def __init__(self,
-                 backbone=dict(type='mmdet.ResNet', depth=18, in_channels=1, num_stages=4,
-                               out_indices=(0, 1, 2, 3), style='pytorch', norm_eval=True,
-                               norm_cfg=dict(type='BN', requires_grad=True), init_cfg=None),
-                 neck=dict(type='mmdet.FPN', in_channels=[64, 128, 256, 512],
-                           out_channels=128, start_level=1, add_extra_convs='on_output',
-                           num_outs=5, relu_before_extra_convs=True),
+                 backbone: dict = dict(type='mmdet.ResNet', depth=18, in_channels=1,
+                                       num_stages=4, out_indices=(0, 1, 2, 3),
+                                       style='pytorch', norm_eval=True,
+                                       norm_cfg=dict(type='BN', requires_grad=True),
+                                       init_cfg=None),
+                 neck: Optional[dict] = dict(type='mmdet.FPN', in_channels=[64, 128, 256, 512],
+                                             out_channels=128, start_level=1,
+                                             add_extra_convs='on_output', num_outs=5,
+                                             relu_before_extra_convs=True),
                  pool: str = 'mean', depth_encoding: str = 'raw', depth_scale: float = 1.0,
                  init_cfg: Optional[dict] = None):
         super().__init__(init_cfg=init_cfg)
@@ -186,7 +190,8 @@ class DownsampleAverage(BaseModule):
         self.strides = tuple(strides)
         self.depth_encoding, self.depth_scale = depth_encoding, float(depth_scale)
 
-    def forward(self, depth, mask, sizes=None):
+    def forward(self, depth: Tensor, mask: Tensor,
+                sizes: Optional[Sequence[Tuple[int, int]]] = None) -> Tuple[Tensor, ...]:
         """Args: depth (B, T, H, W) or (B, N, T, H, W), mask (B, T) or (B, N, T), sizes:
         optional per-level (h_l, w_l) (default ceil(H / stride)). Returns: tuple of
         (B, 1, h_l, w_l) (multi-view: B * N images)."""

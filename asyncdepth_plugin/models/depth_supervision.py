@@ -61,7 +61,7 @@ class DenseDepthHead(BaseModule):
                                    nn.ReLU(inplace=True), nn.Conv2d(feat_channels, 1, 1))
         self.init_log_depth = math.log(init_depth)
 
-    def init_weights(self):
+    def init_weights(self) -> None:
         super().init_weights()
         nn.init.normal_(self.tower[-1].weight, std=0.01)
         nn.init.constant_(self.tower[-1].bias, self.init_log_depth)

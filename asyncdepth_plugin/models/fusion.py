@@ -2,10 +2,13 @@
 
 Shape legend: B batch, C_i image channels, C_d depth channels, h_l x w_l level l.
 """
+from typing import Optional, Sequence, Tuple
+
 import torch
 import torch.nn as nn
 from mmdet3d.registry import MODELS
 from mmengine.model import BaseModule
+from torch import Tensor
 
 __all__ = ['FusionConcat']
 
@@ -28,8 +31,10 @@ class FusionConcat(BaseModule):
             the featurizer's FPN). Defaults to all, one per image level.
     """
 
-    def __init__(self, img_channels=None, depth_channels=None, out_channels=None,
-                 num_levels=5, depth_levels=None, init_cfg=None):
+    def __init__(self, img_channels: Optional[int] = None, depth_channels: Optional[int] = None,
+                 out_channels: Optional[int] = None, num_levels: int = 5,
+                 depth_levels: Optional[Sequence[int]] = None,
+                 init_cfg: Optional[dict] = None) -> None:
         super().__init__(init_cfg=init_cfg)
         self.out_channels = out_channels
         self.depth_levels = None if depth_levels is None else [int(i) for i in depth_levels]
@@ -46,7 +51,8 @@ class FusionConcat(BaseModule):
             return int(self.out_channels)
         return int(img_channels) + int(depth_channels)
 
-    def forward(self, img_feats, depth_feats):
+    def forward(self, img_feats: Sequence[Tensor],
+                depth_feats: Sequence[Tensor]) -> Tuple[Tensor, ...]:
         """Args: img_feats, depth_feats: tuples of (B, C, h_l, w_l). Returns: the fused
         tuple, (B, C_i + C_d or out_channels, h_l, w_l) per level."""
         if self.depth_levels is not None:

@@ -33,7 +33,8 @@ from ..structures import multiview_lidar2img
 __all__ = ['LSSDetector', 'batch_lidar2img']
 
 
-def batch_lidar2img(metas: Sequence[dict], device=None, dtype=torch.float32) -> torch.Tensor:
+def batch_lidar2img(metas: Sequence[dict], device: Optional[torch.device] = None,
+                    dtype: torch.dtype = torch.float32) -> torch.Tensor:
     """(B, N, 4, 4) projections of the augmented LiDAR frame into the final images, from
     the packed metas (``structures.multiview_lidar2img`` per sample)."""
     return torch.as_tensor(np.stack([multiview_lidar2img(m) for m in metas]), dtype=dtype,

@@ -85,7 +85,7 @@ class LSSViewTransform(BaseModule):
         f = 2 if isinstance(self.downsample, nn.Sequential) else 1
         return self.grid_yx[0] // f, self.grid_yx[1] // f
 
-    def frustum(self, lidar2img: torch.Tensor, feat_hw) -> torch.Tensor:
+    def frustum(self, lidar2img: torch.Tensor, feat_hw: Tuple[int, int]) -> torch.Tensor:
         """(B, N, D, h, w, 3) frustum points in the (augmented) LiDAR frame.
 
         Args:
@@ -104,7 +104,8 @@ class LSSViewTransform(BaseModule):
         pts = torch.einsum('bnij,dhwj->bndhwi', inv, pix)
         return pts[..., :3]
 
-    def forward(self, feats: torch.Tensor, lidar2img: torch.Tensor):
+    def forward(self, feats: torch.Tensor,
+                lidar2img: torch.Tensor) -> Tuple[torch.Tensor, torch.Tensor]:
         """BEV features and the per-pixel depth distribution.
 
         Args:
@@ -131,7 +132,7 @@ class LSSViewTransform(BaseModule):
         return self.downsample(bev), depth
 
     def depth_targets(self, points: Sequence[torch.Tensor], lidar2img: torch.Tensor,
-                      feat_hw) -> torch.Tensor:
+                      feat_hw: Tuple[int, int]) -> torch.Tensor:
         """(B * N, h, w) depth of the NEAREST current LiDAR point per feature pixel, -1
         where none: the scan rendered with ``reduce='nearest'`` into the (h * s, w * s)
         input, then ``nearest_depth_per_cell`` (s = ``feat_stride``).
