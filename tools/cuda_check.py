@@ -20,9 +20,10 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 CONFIGS = osp.join(osp.dirname(osp.abspath(__file__)), '..', 'configs', 'asyncdepth')
-LSS_CPU = osp.join(CONFIGS, 'lss-asyncdepth_r18-scratch_second_centerhead_1xb2-3000it_'
+LSS_CPU = osp.join(CONFIGS, 'lss-asyncdepth_r18-scratch_resnet-bev_centerhead_1xb2-3000it_'
                    'synthtown-lyft.py')
-LSS_PAPER = osp.join(CONFIGS, 'lss-asyncdepth_swin-t_second_centerhead_4xb2-20e_lyft-resplit.py')
+LSS_PAPER = osp.join(CONFIGS, 'lss-asyncdepth_swin-t_resnet-bev_centerhead_4xb2-20e_'
+                     'lyft-resplit.py')
 
 
 def timed(fn, device, repeats):

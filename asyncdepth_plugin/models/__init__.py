@@ -1,3 +1,4 @@
+from .bev_decoder import ResidualBEVEncoder, UpsampleBEVNeck
 from .compact_featurizer import CompactDepthFeaturizer, traversal_statistics
 from .data_preprocessor import AsyncDepthDataPreprocessor
 from .depth_featurizer import DepthFeaturizer, DownsampleAverage, encode_depth, pool_traversals
@@ -21,5 +22,6 @@ __all__ = ['DepthFeaturizer', 'DownsampleAverage', 'FusionConcat', 'pool_travers
            'encode_depth', 'CompactDepthFeaturizer', 'traversal_statistics',
            'AsyncDepthDataPreprocessor', 'AsyncDepthMixin', 'AsyncDepthFCOSMono3D',
            'AsyncDepthSMOKEMono3D', 'LSSDetector', 'AsyncDepthLSSDetector', 'LSSViewTransform',
-           'batch_lidar2img', 'DenseDepthHead', 'DepthSupervisionMixin',
+           'batch_lidar2img', 'ResidualBEVEncoder', 'UpsampleBEVNeck', 'DenseDepthHead',
+           'DepthSupervisionMixin',
            'DepthSupervisedFCOSMono3D', 'DepthSupervisedSMOKEMono3D']

@@ -17,7 +17,7 @@ from mmengine.logging import print_log
 from torch import Tensor, nn
 
 from .depth_supervision import DepthSupervisionMixin
-from .lss_detector import LSSDetector
+from .lss_detector import LSSDetector, drop_unused_fpn_outputs
 
 __all__ = ['AsyncDepthMixin', 'AsyncDepthFCOSMono3D', 'AsyncDepthSMOKEMono3D',
            'AsyncDepthLSSDetector']
@@ -97,7 +97,16 @@ class AsyncDepthSMOKEMono3D(DepthSupervisionMixin, AsyncDepthMixin, SMOKEMono3D)
 @MODELS.register_module()
 class AsyncDepthLSSDetector(AsyncDepthMixin, LSSDetector):
     """Lift-Splat + AsyncDepth: the depth features join the image features before the
-    depth net (the authors' placement; fusion ``depth_levels=[0]``: the stride-8 level)."""
+    depth net (the authors' placement; fusion ``depth_levels=[0]``: the stride-8 level).
+    The depth FPN's levels that are not fused lose their output convs (no gradient, see
+    ``drop_unused_fpn_outputs``)."""
+
+    def __init__(self, depth_featurizer: dict, fusion: dict, **kwargs) -> None:
+        super().__init__(depth_featurizer=depth_featurizer, fusion=fusion, **kwargs)
+        levels = self.fusion.depth_levels
+        neck = getattr(self.depth_featurizer, 'neck', None)
+        if levels is not None and neck is not None:
+            drop_unused_fpn_outputs(neck, levels)
 
 
 def _removed(old: str, new: Sequence[str]):

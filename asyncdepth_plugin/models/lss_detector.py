@@ -6,8 +6,9 @@ Y x X BEV cells (rows y, columns x).
 Data flow: images (B, N, 3, H, W) -> image backbone + neck (mmdet ResNet / SwinTransformer
 + FPN), one level at stride s -> [AsyncDepth: depth features concatenated here, before
 the depth net] -> :class:`LSSViewTransform` (depth bins x context, frustum points in the
-augmented LiDAR frame, summed into BEV cells) -> BEV backbone + neck (mmdet3d SECOND +
-SECONDFPN) -> mmdet3d ``CenterHead``.
+augmented LiDAR frame, summed into BEV cells) -> BEV backbone + neck (the authors':
+:class:`ResidualBEVEncoder` + :class:`UpsampleBEVNeck`; or mmdet3d SECOND + SECONDFPN) ->
+mmdet3d ``CenterHead``.
 
 The BEV map is y-major, (B, C, Y, X) with row y and column x, which is CenterHead's layout
 (heatmap (Y, X), index ``y * X + x``), so no transpose is needed (BEVFusion's own map is
@@ -27,10 +28,33 @@ from mmdet3d.models.detectors import Base3DDetector
 from mmdet3d.registry import MODELS
 from mmdet3d.structures import LiDARInstance3DBoxes
 from mmengine.structures import InstanceData
+from torch import nn
 
 from ..structures import multiview_lidar2img
 
-__all__ = ['LSSDetector', 'batch_lidar2img']
+__all__ = ['LSSDetector', 'batch_lidar2img', 'drop_unused_fpn_outputs']
+
+
+def drop_unused_fpn_outputs(neck: nn.Module, keep: Sequence[int]) -> int:
+    """Replace the output convs of an mmdet ``FPN`` whose levels are never read by
+    identities; returns how many were replaced.
+
+    Lift-Splat reads one level of the image FPN (and of the depth branch's FPN): the other
+    levels' 3x3 output convs (``fpn_convs.i``) would get no gradient, which DDP with
+    ``find_unused_parameters=False`` (mmengine's default) refuses on the second
+    iteration, and their outputs would be computed for nothing. The lateral convs all stay
+    (the top-down pathway reads every level). A neck that is no FPN is left alone.
+    """
+    convs = getattr(neck, 'fpn_convs', None)
+    if not isinstance(convs, nn.ModuleList):
+        return 0
+    keep = {int(k) % len(convs) for k in keep}
+    dropped = 0
+    for i in range(len(convs)):
+        if i not in keep and not isinstance(convs[i], nn.Identity):
+            convs[i] = nn.Identity()
+            dropped += 1
+    return dropped
 
 
 def batch_lidar2img(metas: Sequence[dict], device: Optional[torch.device] = None,
@@ -51,8 +75,8 @@ class LSSDetector(Base3DDetector):
             transform.
         view_transform (dict): :class:`LSSViewTransform`; ``in_channels`` is the image
             neck's (AsyncDepth widens it).
-        bev_backbone (dict): e.g. mmdet3d ``SECOND``.
-        bev_neck (dict): e.g. mmdet3d ``SECONDFPN``.
+        bev_backbone (dict): e.g. ``ResidualBEVEncoder`` or mmdet3d ``SECOND``.
+        bev_neck (dict): e.g. ``UpsampleBEVNeck`` or mmdet3d ``SECONDFPN``.
         bbox_head (dict): mmdet3d ``CenterHead`` (``train_cfg`` / ``test_cfg`` are handed
             to it).
         img_feat_level (int): The image neck level the view transform reads (stride s).
@@ -60,7 +84,7 @@ class LSSDetector(Base3DDetector):
         cell_size (Sequence[float]): ``(dx, dy)`` metres per BEV cell before the view
             transform's downsampling.
         bev_out_stride (int): Stride of the BEV neck's output w.r.t. its input (1 when
-            SECONDFPN upsamples every level back). The head's ``out_size_factor`` is the
+            the neck upsamples back to the grid it received). The head's ``out_size_factor`` is the
             view transform's ``downsample`` times this.
         train_cfg, test_cfg (dict, optional): CenterHead's.
 
@@ -88,6 +112,7 @@ class LSSDetector(Base3DDetector):
             train_cfg, test_cfg)
         self.img_backbone = MODELS.build(img_backbone)
         self.img_neck = MODELS.build(img_neck)
+        drop_unused_fpn_outputs(self.img_neck, [img_feat_level])
         self.view_transform = MODELS.build(view_transform)
         self.bev_backbone = MODELS.build(bev_backbone)
         self.bev_neck = MODELS.build(bev_neck)

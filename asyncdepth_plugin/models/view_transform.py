@@ -40,8 +40,11 @@ class LSSViewTransform(BaseModule):
         cell_size (Sequence[float]): ``(dx, dy)`` metres per BEV cell (authors: 0.4).
         dbound (Sequence[float]): ``(lo, hi, step)`` of the depth bins. Defaults to
             (1.0, 60.0, 0.5).
-        downsample (int): 1, or 2 for a stride-2 conv block after pooling (BEVFusion's
-            ``downsample=2``: the BEV map is then (Y / 2, X / 2)).
+        downsample (int): 1, or 2 for the authors' block after pooling (3x3 conv, 3x3
+            stride-2 conv, 3x3 conv, each with BN + ReLU: the BEV map is then
+            (Y / 2, X / 2)).
+        zbound (Sequence[float], optional): ``(z0, z1)`` of the frustum points pooled
+            (authors: (-10, 10)); None: the z range of ``pc_range``.
         depth_loss_weight (float): Weight of the depth supervision (0: none).
         depth_loss_beta (float): Smooth-L1 beta of the depth loss. Defaults to 1.
         init_cfg (dict, optional): mmengine init config.
@@ -51,7 +54,7 @@ class LSSViewTransform(BaseModule):
                  pc_range: Sequence[float], cell_size: Sequence[float],
                  dbound: Sequence[float] = (1.0, 60.0, 0.5), downsample: int = 1,
                  depth_loss_weight: float = 1.0, depth_loss_beta: float = 1.0,
-                 init_cfg: Optional[dict] = None):
+                 zbound: Optional[Sequence[float]] = None, init_cfg: Optional[dict] = None):
         super().__init__(init_cfg=init_cfg)
         if downsample not in (1, 2):
             raise ValueError(f'downsample must be 1 or 2, got {downsample}')
@@ -62,7 +65,13 @@ class LSSViewTransform(BaseModule):
         self.feat_stride = int(feat_stride)
         self.pc_range = [float(v) for v in pc_range]
         self.cell_size = [float(v) for v in cell_size[:2]]
-        x0, y0, _, x1, y1, _ = self.pc_range
+        x0, y0, z0, x1, y1, z1 = self.pc_range
+        if zbound is not None:
+            z0, z1 = (float(v) for v in zbound[:2])
+            if z1 <= z0:
+                raise ValueError(f'zbound must be (z0, z1) with z1 > z0, got {zbound}')
+        # the range the frustum points are pooled from: the grid's x / y, the zbound's z
+        self.pool_range = [x0, y0, z0, x1, y1, z1]
         self.grid_yx = (int(round((y1 - y0) / self.cell_size[1])),
                         int(round((x1 - x0) / self.cell_size[0])))
         self.register_buffer('bin_depths', torch.arange(lo, hi - 1e-6, step),
@@ -74,6 +83,8 @@ class LSSViewTransform(BaseModule):
             nn.Conv2d(out_channels, out_channels, 3, padding=1, bias=False),
             nn.BatchNorm2d(out_channels), nn.ReLU(True),
             nn.Conv2d(out_channels, out_channels, 3, stride=2, padding=1, bias=False),
+            nn.BatchNorm2d(out_channels), nn.ReLU(True),
+            nn.Conv2d(out_channels, out_channels, 3, padding=1, bias=False),
             nn.BatchNorm2d(out_channels), nn.ReLU(True))
             if downsample == 2 else nn.Identity())
         self.depth_loss_weight = float(depth_loss_weight)
@@ -126,7 +137,7 @@ class LSSViewTransform(BaseModule):
         lifted = depth.unsqueeze(1) * ctx.unsqueeze(2)                      # (BN, C, D, h, w)
         lifted = lifted.permute(0, 2, 3, 4, 1).reshape(b, n * self.num_bins * h * w, -1)
         pts = self.frustum(lidar2img.to(feats.dtype), (h, w)).reshape(b, -1, 3)
-        ix, iy, inside = bev_cell_index(pts, self.pc_range, self.cell_size)
+        ix, iy, inside = bev_cell_index(pts, self.pool_range, self.cell_size)
         bidx = torch.arange(b, device=feats.device)[:, None].expand_as(ix)
         bev = bev_pool(lifted[inside], bidx[inside], ix[inside], iy[inside], b, self.grid_yx)
         return self.downsample(bev), depth

@@ -24,7 +24,7 @@ from asyncdepth_plugin.structures import compose_lidar2img, lidar_aug_matrix
 
 register_all_modules(init_default_scope=True)
 
-NAME = 'r18-scratch_second_centerhead_1xb2-3000it_synthtown-lyft.py'
+NAME = 'r18-scratch_resnet-bev_centerhead_1xb2-3000it_synthtown-lyft.py'
 BASELINE = osp.join(REPO, 'configs', 'lss', 'lss_' + NAME)
 ASYNCDEPTH = osp.join(REPO, 'configs', 'asyncdepth', 'lss-asyncdepth_' + NAME)
 LIDAR2CAM = np.array([[0.0, -1, 0, 0], [0, 0, -1, 0], [1, 0, 0, 0], [0, 0, 0, 1]])
@@ -106,15 +106,15 @@ def test_centerhead_layout_a_box_at_plus_x_plus_y_stays_there():
     head = model.bbox_head
     factor = head.train_cfg['out_size_factor']
     pcr, cell = model.view_transform.pc_range, model.view_transform.cell_size
-    box = torch.tensor([[20.0, 10.0, -1.0, 4.0, 2.0, 1.5, 0.3, 0.0, 0.0]])
+    box = torch.tensor([[20.3, 10.3, -1.0, 4.0, 2.0, 1.5, 0.3, 0.0, 0.0]])   # off cell edges
     gt = InstanceData(bboxes_3d=LiDARInstance3DBoxes(box, box_dim=9),
                       labels_3d=torch.tensor([0]))
     heatmaps = head.get_targets([gt])[0]
     peak = (heatmaps[0][0, 0] == 1).nonzero().tolist()
-    row, col = int((10.0 - pcr[1]) / cell[1] / factor), int((20.0 - pcr[0]) / cell[0] / factor)
+    row, col = int((10.3 - pcr[1]) / cell[1] / factor), int((20.3 - pcr[0]) / cell[0] / factor)
     assert peak == [[row, col]]                              # heatmap (Y, X)
     # the pooled BEV cell of a point there, after the view transform's downsampling
-    ix, iy, _ = bev_cell_index(torch.tensor([[20.0, 10.0, 0.0]]), pcr, cell)
+    ix, iy, _ = bev_cell_index(torch.tensor([[20.3, 10.3, 0.0]]), pcr, cell)
     assert (int(iy) // factor, int(ix) // factor) == (row, col)
     # and a heatmap peak there decodes to a box at +x, +y
     fy, fx = model.view_transform.bev_shape
@@ -134,7 +134,7 @@ def test_centerhead_layout_a_box_at_plus_x_plus_y_stays_there():
     best = out['scores_3d'].argmax()
     centre = out['bboxes_3d'].tensor[best, :2]
     assert out['labels_3d'][best] == 0
-    torch.testing.assert_close(centre, torch.tensor([20.0, 10.0]), atol=cell[0] * factor,
+    torch.testing.assert_close(centre, torch.tensor([20.3, 10.3]), atol=cell[0] * factor,
                                rtol=0)
 
 

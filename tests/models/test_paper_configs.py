@@ -38,3 +38,36 @@ def test_paper_config(name):
     assert type(model).__name__ == 'AsyncDepthFCOSMono3D'
     assert model.depth_featurizer.backbone.conv1.in_channels == 1
     assert model.bbox_head.cls_convs[0].conv.in_channels == 384           # 256 + 128
+
+
+LSS = {'lyft': 'lss_swin-t_resnet-bev_centerhead_4xb2-20e_lyft-resplit.py',
+       'ithaca365': 'lss_swin-t_resnet-bev_centerhead_4xb2-20e_ithaca365.py'}
+
+
+@pytest.mark.parametrize('name', sorted(LSS))
+@pytest.mark.parametrize('asyncdepth', [False, True], ids=['baseline', 'asyncdepth'])
+def test_paper_lift_splat_heads_on_0p8_m_cells(name, asyncdepth):
+    """The authors' head resolution: 128 x 128 cells of 0.8 m on Lyft, 64 x 64 on
+    Ithaca365 (their LSSFPN after the residual encoder), frustum z in [-10, 10)."""
+    import torch
+    from mmdet3d.utils import register_all_modules
+
+    import asyncdepth_plugin  # noqa: F401
+    register_all_modules(init_default_scope=True)
+    path = (osp.join(REPO, 'configs', 'asyncdepth', 'lss-asyncdepth_' + LSS[name][4:])
+            if asyncdepth else osp.join(REPO, 'configs', 'lss', LSS[name]))
+    cfg = Config.fromfile(path)
+    model = MODELS.build(cfg.model)
+    head = model.bbox_head
+    cells = [c * head.train_cfg['out_size_factor'] for c in model.view_transform.cell_size]
+    assert cells == pytest.approx([0.8, 0.8])
+    expect = (128, 128) if name == 'lyft' else (64, 64)
+    assert tuple(head.train_cfg['grid_size'][:2]) == tuple(2 * e for e in expect)
+    assert model.view_transform.pool_range[2::3] == [-10.0, 10.0]
+    assert len(model.view_transform.downsample) == 9            # 3 x (conv, BN, ReLU)
+    bev = torch.randn(1, 80, expect[0] * 2, expect[1] * 2)
+    model.eval()
+    with torch.no_grad():
+        feats = model.bev_neck(model.bev_backbone(model.view_transform.downsample(bev)))
+        heatmap = head(feats)[0][0]['heatmap']
+    assert tuple(heatmap.shape[-2:]) == expect

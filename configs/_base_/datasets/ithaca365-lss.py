@@ -14,17 +14,19 @@ train_ann_file = 'ithaca365/ithaca365_infos_train.pkl'
 test_ann_file = 'ithaca365/ithaca365_infos_test.pkl'
 num_views = 2
 point_cloud_range = [0.0, -25.6, -5.0, 51.2, 25.6, 3.0]
+bot_pct_lim = (0.0, 0.0)                     # no bottom crop (the authors' Ithaca365 value)
 
 load_train = [dict(_base_.load_train[0], load_dim=4),
               dict(_base_.load_train[1], num_views=num_views)] + _base_.load_train[2:]
 load_test = load_train[1:2]
 aug_train = [
     dict(_base_.aug_train[0], final_hw=(384, 896), resize_lim=(0.42, 0.54),
-         bot_pct_lim=(0.0, 0.0)),
+         bot_pct_lim=bot_pct_lim),
     dict(type='RandomSceneAug3D', rot_range=(-0.349, 0.349), scale_range=(0.9, 1.1),
          translation_std=(0.5, 0.5, 0.5), flip_x_ratio=0.0, flip_y_ratio=0.5),
     dict(type='ObjectRangeFilter', point_cloud_range=point_cloud_range)]
-aug_test = [dict(_base_.aug_test[0], final_hw=(384, 896), resize_lim=(0.48, 0.48))]
+aug_test = [dict(_base_.aug_test[0], final_hw=(384, 896), resize_lim=(0.48, 0.48),
+                 bot_pct_lim=bot_pct_lim)]
 ithaca = dict(type=dataset_type, metainfo=dict(classes=classes),
               data_prefix=dict(pts=raw_prefix, img=raw_prefix))
 train_dataloader = dict(dataset=dict(**ithaca, ann_file=train_ann_file,

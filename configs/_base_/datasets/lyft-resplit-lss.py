@@ -1,6 +1,7 @@
 # Lyft L5 (geographic re-split) for Lift-Splat at the authors' settings: one sample per
 # frame with its six cameras (load_type='frame_based'); raw 1024 x 1224 resized by
-# [0.60, 0.72] (test 0.66) and cropped to 384 x 800 (bottom crop limit 0.17), +-5.4 deg
+# [0.60, 0.72] (test 0.66) and cropped to 384 x 800 with the bottom 17 % of the resized
+# image cut in training and test alike (the authors' bot_pct_lim [0.17, 0.17]), +-5.4 deg
 # rotation and flip, recorded in img_aug_matrix (RandomImageAug3D); 3D rotation
 # +-0.3925 rad, scale [0.95, 1.05], flips of both axes, recorded in lidar_aug_matrix and
 # applied to the boxes and to the current and past points alike (RandomSceneAug3D);
@@ -15,6 +16,7 @@ train_ann_file = 'lyft-resplit/lyft_infos_train.pkl'
 test_ann_file = 'lyft-resplit/lyft_infos_test.pkl'
 num_views = 6
 point_cloud_range = [-51.2, -51.2, -5.0, 51.2, 51.2, 3.0]
+bot_pct_lim = (0.17, 0.17)
 
 # the steps, named for the AsyncDepth configs (they add the past traversals between them)
 load_train = [
@@ -24,12 +26,12 @@ load_train = [
 load_test = load_train[1:2]
 aug_train = [
     dict(type='RandomImageAug3D', final_hw=(384, 800), resize_lim=(0.60, 0.72),
-         bot_pct_lim=(0.0, 0.17), rot_lim=(-5.4, 5.4), rand_flip=True, is_train=True),
+         bot_pct_lim=bot_pct_lim, rot_lim=(-5.4, 5.4), rand_flip=True, is_train=True),
     dict(type='RandomSceneAug3D', rot_range=(-0.3925, 0.3925), scale_range=(0.95, 1.05),
          flip_x_ratio=0.5, flip_y_ratio=0.5),
     dict(type='ObjectRangeFilter', point_cloud_range=point_cloud_range)]
 aug_test = [dict(type='RandomImageAug3D', final_hw=(384, 800), resize_lim=(0.66, 0.66),
-                 bot_pct_lim=(0.0, 0.0), is_train=False)]
+                 bot_pct_lim=bot_pct_lim, is_train=False)]
 pack_train = [dict(type='PackAsyncDepthInputs',
                    keys=['img', 'points', 'gt_bboxes_3d', 'gt_labels_3d'])]
 pack_test = [dict(type='PackAsyncDepthInputs', keys=['img'])]

@@ -8,7 +8,8 @@ _base_ = ['./lyft-resplit-lss.py']
 raw_prefix = 'synthtown-lyft/v1.01-train'
 img_aug = dict(final_hw=(96, 128), resize_lim=(0.80, 0.92), bot_pct_lim=(0.0, 0.1))
 aug_train = [dict(_base_.aug_train[0], **img_aug)] + _base_.aug_train[1:]
-aug_test = [dict(_base_.aug_test[0], final_hw=img_aug['final_hw'], resize_lim=(0.86, 0.86))]
+aug_test = [dict(_base_.aug_test[0], final_hw=img_aug['final_hw'], resize_lim=(0.86, 0.86),
+                 bot_pct_lim=(0.0, 0.0))]
 train_dataloader = dict(num_workers=1, dataset=dict(
     data_prefix=dict(pts=raw_prefix, img=raw_prefix),
     pipeline=_base_.load_train + aug_train + _base_.pack_train))

@@ -1,14 +1,17 @@
 # Camera-only Lift-Splat at the authors' settings (BEVFusion's camera branch, from stock
 # parts; ../../../shared notes: method section 4): Swin-T (out 1-3) + FPN [192, 384, 768]
 # -> 256 at stride 8 (stock mmdet FPN, level 0, in place of BEVFusion's
-# GeneralizedLSSFPN), 118 depth bins [1, 60) step 0.5, 80 BEV channels on 0.4 m cells
-# downsampled x2, BEV blocks [2 x 128 s2, 2 x 256 s2, 2 x 512 s1] (stock SECOND) + an FPN
-# to 256 channels at grid / 8 (stock SECONDFPN), and the stock CenterHead: shared conv 64,
-# reg 2 / height 1 / dim 3 / rot 2 (velocity weight 0: CenterHead 1.4 always has a vel
-# branch), focal + L1 (0.25), gaussian overlap 0.1, min radius 2, 500 objects; test score
-# 0.1, pre 1000, post 83, NMS 0.2 ('rotate' for every task: mmdet3d 1.4 takes one type).
-# Depth supervision: the current keyframe LiDAR at feature resolution (nearest point),
-# smooth-L1 (beta 1), weight 1.
+# GeneralizedLSSFPN), 118 depth bins [1, 60) step 0.5, frustum points pooled from
+# z in [-10, 10) m into 80 BEV channels on 0.4 m cells, their 3-conv stride-2 block, the
+# residual BEV encoder [2 x 128 s2, 2 x 256 s2, 2 x 512 s1] (mmdet BasicBlocks) and their
+# upsampling neck (the last and the first stage fused, x2 up, 256 channels): the head on
+# 0.8 m cells, a 128 x 128 heatmap on Lyft (64 x 64 on Ithaca365). The stock CenterHead:
+# shared conv 64, reg 2 / height 1 / dim 3 / rot 2 (velocity weight 0: CenterHead 1.4
+# always has a vel branch), focal + L1 (0.25), gaussian overlap 0.1, min radius 2, 500
+# objects; test score 0.1, pre 1000, post 83, NMS 0.2 ('rotate' for every task: mmdet3d
+# 1.4 takes one type). Depth supervision: the current keyframe LiDAR at feature
+# resolution (nearest point), smooth-L1 (beta 1), weight 1. Deviations:
+# docs/experiments.md, "Lift-Splat: the authors' settings and ours".
 # Pretrained Swin-T: a LOCAL checkpoint, model.img_backbone.init_cfg =
 # dict(type='Pretrained', checkpoint=PATH); nothing is downloaded.
 lss_tasks = [dict(num_class=1, class_names=[c]) for c in
@@ -27,18 +30,14 @@ model = dict(
     img_feat_level=0,
     # the BEV grid: written by LSSDetector into the view transform, head and coder
     point_cloud_range=[-51.2, -51.2, -5.0, 51.2, 51.2, 3.0], cell_size=[0.4, 0.4],
-    bev_out_stride=4,
+    bev_out_stride=1,
     view_transform=dict(type='LSSViewTransform', in_channels=256, out_channels=80,
-                        feat_stride=8, dbound=(1.0, 60.0, 0.5), downsample=2,
-                        depth_loss_weight=1.0, depth_loss_beta=1.0),
-    bev_backbone=dict(type='SECOND', in_channels=80, out_channels=[128, 256, 512],
-                      layer_nums=[2, 2, 2], layer_strides=[2, 2, 1],
-                      norm_cfg=dict(type='BN', eps=1e-3, momentum=0.01),
-                      conv_cfg=dict(type='Conv2d', bias=False)),
-    bev_neck=dict(type='SECONDFPN', in_channels=[128, 256, 512], out_channels=[128, 64, 64],
-                  upsample_strides=[0.5, 1, 1], norm_cfg=dict(type='BN', eps=1e-3,
-                                                              momentum=0.01),
-                  upsample_cfg=dict(type='deconv', bias=False), use_conv_for_no_stride=True),
+                        feat_stride=8, dbound=(1.0, 60.0, 0.5), zbound=(-10.0, 10.0),
+                        downsample=2, depth_loss_weight=1.0, depth_loss_beta=1.0),
+    bev_backbone=dict(type='ResidualBEVEncoder', in_channels=80,
+                      blocks=[(2, 128, 2), (2, 256, 2), (2, 512, 1)]),
+    bev_neck=dict(type='UpsampleBEVNeck', in_channels=[512, 128], out_channels=256,
+                  in_indices=(-1, 0), scale_factor=2),
     bbox_head=dict(
         type='CenterHead', in_channels=256, tasks=lss_tasks,
         common_heads=dict(reg=(2, 2), height=(1, 2), dim=(3, 2), rot=(2, 2), vel=(2, 2)),

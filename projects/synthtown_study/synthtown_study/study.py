@@ -38,7 +38,7 @@ __all__ = ['DETECTOR_CONFIGS', 'TRAIN_VARIANTS', 'run_study', 'study_paths']
 _FCOS_CPU = 'fcos3d_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-{fmt}-mono3d.py'
 
 # detector -> (baseline config, AsyncDepth config), relative to configs/, per format
-_LSS_CPU = 'lss_r18-scratch_second_centerhead_1xb2-3000it_synthtown-{fmt}.py'
+_LSS_CPU = 'lss_r18-scratch_resnet-bev_centerhead_1xb2-3000it_synthtown-{fmt}.py'
 DETECTOR_CONFIGS = {
     'fcos3d': ('fcos3d/' + _FCOS_CPU,
                'asyncdepth/' + _FCOS_CPU.replace('fcos3d_', 'fcos3d-asyncdepth_')),

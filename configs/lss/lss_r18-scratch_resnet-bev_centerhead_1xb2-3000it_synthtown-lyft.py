@@ -1,4 +1,4 @@
-# Baseline: camera-only Lift-Splat (ResNet-18 + FPN, random init; SECOND + CenterHead) on
+# Baseline: camera-only Lift-Splat (ResNet-18 + FPN, random init; residual BEV encoder + CenterHead) on
 # SynthTown (Lyft layout, six cameras), CPU-sized. Its AsyncDepth twin is
 # configs/asyncdepth/lss-asyncdepth_<same name>.
 _base_ = ['../_base_/models/lss_r18_scratch.py',

@@ -1,6 +1,6 @@
 # Lift-Splat + AsyncDepth on SynthTown (Ithaca365 layout): the baseline with the CPU
 # depth branch, fused before the depth net.
-_base_ = ['../lss/lss_r18-scratch_second_centerhead_1xb2-3000it_synthtown-ithaca365.py',
+_base_ = ['../lss/lss_r18-scratch_resnet-bev_centerhead_1xb2-3000it_synthtown-ithaca365.py',
           '../_base_/asyncdepth/depth-branch_scratch.py', '../_base_/asyncdepth/past-traversals.py']
 model = dict(_base_.depth_branch, type='AsyncDepthLSSDetector', fusion=_base_.lss_fusion)
 train_dataloader = dict(dataset=dict(pipeline=_base_.load_train + _base_.past_train + _base_.aug_train + _base_.render + _base_.pack_train))

@@ -1,7 +1,7 @@
 # Lift-Splat + AsyncDepth at the authors' settings (Ithaca365): the baseline with the depth
 # branch (ResNet-18 + FPN 128 on raw metres, 5 traversals, mean-pooled), its stride-8 level
 # concatenated with the image features before the depth net (256 + 128 = 384).
-_base_ = ['../lss/lss_swin-t_second_centerhead_4xb2-20e_ithaca365.py',
+_base_ = ['../lss/lss_swin-t_resnet-bev_centerhead_4xb2-20e_ithaca365.py',
           '../_base_/asyncdepth/depth-branch.py', '../_base_/asyncdepth/past-traversals.py']
 model = dict(_base_.depth_branch, type='AsyncDepthLSSDetector', fusion=_base_.lss_fusion)
 train_dataloader = dict(dataset=dict(pipeline=_base_.load_train + _base_.past_train + _base_.aug_train + _base_.render + _base_.pack_train))
