@@ -7,6 +7,7 @@ from .launch import (
                      train_main,
 )
 from .model_loading import default_device, load_model
+from .pretrained_check import RequirePretrainedHook, pretrained_problem
 from .shorthands import (
                      SHORTHANDS,
                      apply_shorthands,
@@ -21,4 +22,5 @@ from .train_loop import ResumableIterBasedTrainLoop, ResumableSampler
 __all__ = ['build_runner', 'load_config', 'parse_train_args', 'parse_test_args', 'train_main',
            'test_main', 'SHORTHANDS', 'apply_shorthands', 'expand_shorthands',
            'split_shorthands', 'check_option_keys', 'find_transforms', 'iter_pipelines',
-           'ResumableSampler', 'ResumableIterBasedTrainLoop', 'load_model', 'default_device']
+           'ResumableSampler', 'ResumableIterBasedTrainLoop', 'load_model', 'default_device',
+           'RequirePretrainedHook', 'pretrained_problem']

@@ -2,10 +2,14 @@
 # backbone with frozen stage 1 and frozen BN (meant for pretrained weights), FPN 256, the
 # head with DCN on its last conv, 7-dim boxes (no velocity, no attributes), the authors'
 # stage-1 code weights. Pretrained image backbone: set img_pretrained to a LOCAL copy of
-# detectron2's resnet101_caffe (nothing is downloaded); None trains from scratch.
+# detectron2's resnet101_caffe (nothing is downloaded). Training refuses to start from
+# random weights unless allow_random_init = True or load_from is set
+# (RequirePretrainedHook).
 _base_ = ['mmdet3d::_base_/models/fcos3d.py']
 
 img_pretrained = None
+allow_random_init = False
+custom_hooks = [dict(type='RequirePretrainedHook', backbone_key='backbone')]
 model = dict(
     data_preprocessor=dict(type='AsyncDepthDataPreprocessor', mean=[103.530, 116.280, 123.675],
                            std=[1.0, 1.0, 1.0], bgr_to_rgb=False, pad_size_divisor=32),

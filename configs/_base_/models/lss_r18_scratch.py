@@ -7,6 +7,7 @@
 # AsyncDepth branch: ../asyncdepth/depth-branch_scratch.py, as for the CPU FCOS3D configs.
 _base_ = ['./lss_swin-t.py']
 
+allow_random_init = True                     # the CPU recipe trains from random init
 img_width = 64
 bev_channels = 32
 model = dict(

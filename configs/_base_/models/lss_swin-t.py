@@ -12,8 +12,11 @@
 # 1.4 takes one type). Depth supervision: the current keyframe LiDAR at feature
 # resolution (nearest point), smooth-L1 (beta 1), weight 1. Deviations:
 # docs/experiments.md, "Lift-Splat: the authors' settings and ours".
-# Pretrained Swin-T: a LOCAL checkpoint, model.img_backbone.init_cfg =
-# dict(type='Pretrained', checkpoint=PATH); nothing is downloaded.
+# Pretrained Swin-T (the authors': nuImages): a LOCAL checkpoint, model.img_backbone.init_cfg
+# = dict(type='Pretrained', checkpoint=PATH); nothing is downloaded. Training refuses to
+# start from random weights unless allow_random_init = True (RequirePretrainedHook).
+allow_random_init = False
+custom_hooks = [dict(type='RequirePretrainedHook', backbone_key='img_backbone')]
 lss_tasks = [dict(num_class=1, class_names=[c]) for c in
              ('car', 'truck', 'bus', 'bicycle', 'pedestrian')]
 model = dict(
