@@ -31,6 +31,7 @@ from mmengine.structures import InstanceData
 from torch import nn
 
 from ..structures import multiview_lidar2img
+from .view_transform import full_precision
 
 __all__ = ['LSSDetector', 'batch_lidar2img', 'drop_unused_fpn_outputs']
 
@@ -157,7 +158,11 @@ class LSSDetector(Base3DDetector):
 
     def predict(self, batch_inputs_dict: dict, batch_data_samples: list) -> list:
         bev, _, _ = self._bev_feats(batch_inputs_dict, batch_data_samples)
-        results = self.bbox_head.predict(bev, batch_data_samples)
+        outs = self.bbox_head(bev)
+        with full_precision(bev[0].device):        # box decoding in fp32 under --amp
+            outs = [[{k: v.float() for k, v in d.items()} for d in task] for task in outs]
+            results = self.bbox_head.predict_by_feat(
+                outs, [s.metainfo for s in batch_data_samples])
         out = []
         for r in results:
             boxes = r.bboxes_3d.tensor[:, :7]

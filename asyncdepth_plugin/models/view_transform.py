@@ -15,7 +15,8 @@ Depth bins are ``arange(lo, hi, step)`` metres (default [1, 60) in 0.5 m: 118 bi
 BEVFusion and the authors); the expected depth of a pixel is the softmax-weighted sum of
 the bin depths.
 """
-from typing import Optional, Sequence, Tuple
+from contextlib import contextmanager
+from typing import Iterator, Optional, Sequence, Tuple
 
 import torch
 import torch.nn as nn
@@ -25,7 +26,18 @@ from mmengine.model import BaseModule
 
 from ..ops import bev_cell_index, bev_pool, nearest_depth_per_cell, render_depth
 
-__all__ = ['LSSViewTransform']
+__all__ = ['LSSViewTransform', 'full_precision']
+
+
+@contextmanager
+def full_precision(device: torch.device) -> Iterator[None]:
+    """A region where autocast (``--amp``) is off on ``device``: the geometry (frustum
+    points, their BEV cells, depth rendering, box decoding) runs in the dtype of its
+    inputs, which the callers keep fp32. Under bf16 a frustum point 50 m away has a
+    resolution of 0.25 m, and 5.6 % of the in-range points of a 384 x 800 image land in
+    another 0.4 m cell than in fp32."""
+    with torch.autocast(device_type=torch.device(device).type, enabled=False):
+        yield
 
 
 @MODELS.register_module()
@@ -134,13 +146,30 @@ class LSSViewTransform(BaseModule):
         x = self.depth_net(feats)
         depth = x[:, :self.num_bins].softmax(1)                             # (BN, D, h, w)
         ctx = x[:, self.num_bins:]                                          # (BN, C, h, w)
-        lifted = depth.unsqueeze(1) * ctx.unsqueeze(2)                      # (BN, C, D, h, w)
-        lifted = lifted.permute(0, 2, 3, 4, 1).reshape(b, n * self.num_bins * h * w, -1)
-        pts = self.frustum(lidar2img.to(feats.dtype), (h, w)).reshape(b, -1, 3)
-        ix, iy, inside = bev_cell_index(pts, self.pool_range, self.cell_size)
-        bidx = torch.arange(b, device=feats.device)[:, None].expand_as(ix)
-        bev = bev_pool(lifted[inside], bidx[inside], ix[inside], iy[inside], b, self.grid_yx)
+        with full_precision(feats.device):
+            # fp32 splat: the lifted features, the frustum and the cell sums
+            lifted = depth.float().unsqueeze(1) * ctx.float().unsqueeze(2)  # (BN, C, D, h, w)
+            lifted = lifted.permute(0, 2, 3, 4, 1).reshape(b, n * self.num_bins * h * w, -1)
+            ix, iy, inside = self.frustum_cells(lidar2img, (h, w))
+            bidx = torch.arange(b, device=feats.device)[:, None].expand_as(ix)
+            bev = bev_pool(lifted[inside], bidx[inside], ix[inside], iy[inside], b,
+                           self.grid_yx)
         return self.downsample(bev), depth
+
+    def frustum_cells(self, lidar2img: torch.Tensor,
+                      feat_hw: Tuple[int, int]) -> Tuple[torch.Tensor, torch.Tensor,
+                                                         torch.Tensor]:
+        """(B, N * D * h * w) x / y BEV cells of the frustum points and their inside-mask,
+        computed in fp32 whatever the autocast state.
+
+        Args:
+            lidar2img (Tensor): (B, N, 4, 4) projections into the final images.
+            feat_hw (tuple[int, int]): (h, w) of the feature map.
+        """
+        with full_precision(lidar2img.device):
+            b = lidar2img.shape[0]
+            pts = self.frustum(lidar2img.float(), feat_hw).reshape(b, -1, 3)
+            return bev_cell_index(pts, self.pool_range, self.cell_size)
 
     def depth_targets(self, points: Sequence[torch.Tensor], lidar2img: torch.Tensor,
                       feat_hw: Tuple[int, int]) -> torch.Tensor:
@@ -155,14 +184,17 @@ class LSSViewTransform(BaseModule):
         """
         h, w = int(feat_hw[0]), int(feat_hw[1])
         img_hw = (h * self.feat_stride, w * self.feat_stride)
-        out = [render_depth(p[:, :3].to(lidar2img.dtype), m, img_hw, reduce='nearest')
-               for p, m in zip(points, lidar2img)]
-        return nearest_depth_per_cell(torch.cat(out, 0), (h, w))
+        with full_precision(lidar2img.device):
+            out = [render_depth(p[:, :3].float(), m.float(), img_hw, reduce='nearest')
+                   for p, m in zip(points, lidar2img)]
+            return nearest_depth_per_cell(torch.cat(out, 0), (h, w))
 
     def depth_loss(self, depth_probs: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         """Smooth-L1 between the expected depth and the target on valid pixels
         (``lo <= target < hi``); zero (with a graph) when no pixel is valid."""
-        expected = (depth_probs * self.bin_depths.to(depth_probs)[None, :, None, None]).sum(1)
+        with full_precision(depth_probs.device):
+            probs = depth_probs.float()
+            expected = (probs * self.bin_depths.to(probs)[None, :, None, None]).sum(1)
         valid = (target >= self.depth_range[0]) & (target < self.depth_range[1])
         if not valid.any():
             return expected.sum() * 0.0
