@@ -71,3 +71,25 @@ def test_paper_lift_splat_heads_on_0p8_m_cells(name, asyncdepth):
         feats = model.bev_neck(model.bev_backbone(model.view_transform.downsample(bev)))
         heatmap = head(feats)[0][0]['heatmap']
     assert tuple(heatmap.shape[-2:]) == expect
+
+
+@pytest.mark.parametrize('folder,prefix', [('fcos3d', 'fcos3d'),
+                                           ('asyncdepth', 'fcos3d-asyncdepth')])
+@pytest.mark.parametrize('dataset', ['lyft-resplit', 'ithaca365'])
+def test_fcos3d_stage_2_is_stage_1_fine_tuned_from_its_checkpoint(folder, prefix, dataset):
+    stage1 = f'{prefix}_r101-caffe-dcn_fpn_head-gn_4xb2-20e_{dataset}-mono3d'
+    one = Config.fromfile(osp.join(REPO, 'configs', folder, stage1 + '.py'))
+    two = Config.fromfile(osp.join(REPO, 'configs', folder, stage1 + '_finetune.py'))
+    assert two.load_from == f'work_dirs/{stage1}/epoch_20.pth'   # stage 1's default work dir
+    assert one.model.train_cfg.code_weight[2] == 0.2
+    assert two.model.train_cfg.code_weight == [1.0] * 7
+    assert one.optim_wrapper.optimizer.lr == 0.002 and two.optim_wrapper.optimizer.lr == 0.001
+    assert two.train_cfg.max_epochs == 20
+    a, b = one.to_dict(), two.to_dict()
+    a['model']['train_cfg'].pop('code_weight')
+    b['model']['train_cfg'].pop('code_weight')
+    a['optim_wrapper']['optimizer'].pop('lr')
+    b['optim_wrapper']['optimizer'].pop('lr')
+    a.pop('load_from')
+    b.pop('load_from')
+    assert a == b                                               # the rest is stage 1

@@ -1,6 +1,6 @@
 # The authors' FCOS3D stage 1: SGD lr 0.002 (4 GPUs x 2 samples), 500-iteration warm-up,
 # steps at epochs 10 and 15, 20 epochs. Stage 2: load_from the stage-1 run, code_weight all
-# 1, lr 0.001, 20 epochs.
+# 1, lr 0.001, 20 epochs: configs/fcos3d/*_finetune.py, configs/asyncdepth/*_finetune.py.
 # On the plugin's default runtime (mmdet3d's, with the plugin imported).
 _base_ = ['../default_runtime.py']
 
