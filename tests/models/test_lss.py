@@ -61,8 +61,12 @@ def _view_transform(**kw):
     return MODELS.build(cfg)
 
 
-def test_a_hand_placed_point_lands_in_its_bev_cell_after_image_and_3d_augmentation():
-    vt = _view_transform()
+@pytest.mark.parametrize('pc_range', [[-20.0, -20.0, -5.0, 20.0, 20.0, 3.0],
+                                      [-20.0, -20.0, -5.0, 30.0, 20.0, 3.0]],
+                         ids=['square', 'x-longer'])
+def test_a_hand_placed_point_lands_in_its_bev_cell_after_image_and_3d_augmentation(pc_range):
+    vt = _view_transform(pc_range=pc_range)
+    assert vt.grid_yx == (80, int(round((pc_range[3] - pc_range[0]) / 0.5)))
     s, (i, j), k = vt.feat_stride, (5, 9), 25            # feature pixel, depth bin
     d = float(vt.bin_depths[k])
     rng = np.random.default_rng(3)
@@ -97,13 +101,19 @@ def test_a_hand_placed_point_lands_in_its_bev_cell_after_image_and_3d_augmentati
     assert bev[0, 0, iy, ix].item() == pytest.approx(1.0, abs=1e-4)
 
 
-def _model(config=BASELINE):
-    return MODELS.build(Config.fromfile(config).model)
+def _model(config=BASELINE, **model_kw):
+    cfg = Config.fromfile(config)
+    cfg.model.update(model_kw)
+    return MODELS.build(cfg.model)
 
 
-def test_centerhead_layout_a_box_at_plus_x_plus_y_stays_there():
-    model = _model()
+@pytest.mark.parametrize('pc_range', [None, [-51.2, -25.6, -5.0, 51.2, 25.6, 3.0]],
+                         ids=['square', 'x-longer'])
+def test_centerhead_layout_a_box_at_plus_x_plus_y_stays_there(pc_range):
+    model = _model(**({} if pc_range is None else dict(point_cloud_range=pc_range)))
     head = model.bbox_head
+    fy, fx = model.view_transform.bev_shape
+    assert (fy < fx) == (pc_range is not None)
     factor = head.train_cfg['out_size_factor']
     pcr, cell = model.view_transform.pc_range, model.view_transform.cell_size
     box = torch.tensor([[20.3, 10.3, -1.0, 4.0, 2.0, 1.5, 0.3, 0.0, 0.0]])   # off cell edges
@@ -117,7 +127,6 @@ def test_centerhead_layout_a_box_at_plus_x_plus_y_stays_there():
     ix, iy, _ = bev_cell_index(torch.tensor([[20.3, 10.3, 0.0]]), pcr, cell)
     assert (int(iy) // factor, int(ix) // factor) == (row, col)
     # and a heatmap peak there decodes to a box at +x, +y
-    fy, fx = model.view_transform.bev_shape
     preds = []
     for task in head.task_heads:
         n = 1                                               # one class per task

@@ -2,6 +2,7 @@
 import os.path as osp
 
 import pytest
+import torch
 from conftest import REPO
 from mmdet3d.registry import MODELS
 from mmengine.config import Config
@@ -93,3 +94,64 @@ def test_fcos3d_stage_2_is_stage_1_fine_tuned_from_its_checkpoint(folder, prefix
     a.pop('load_from')
     b.pop('load_from')
     assert a == b                                               # the rest is stage 1
+
+
+LSS_DATA = {
+    'lyft': dict(hw=(384, 800), resize=((0.60, 0.72), (0.66, 0.66)), crop=(0.17, 0.17),
+                 pcr=[-51.2, -51.2, -5.0, 51.2, 51.2, 3.0], cams=6, tasks=5),
+    'ithaca365': dict(hw=(384, 896), resize=((0.42, 0.54), (0.48, 0.48)), crop=(0.0, 0.0),
+                      pcr=[0.0, -25.6, -5.0, 51.2, 25.6, 3.0], cams=2, tasks=2),
+}
+
+
+@pytest.mark.parametrize('name', sorted(LSS))
+def test_paper_lift_splat_settings(name):
+    """Image size, crop, depth bins, BEV range, where and how wide AsyncDepth joins, the
+    frozen / pretrained settings and the schedule of the paper-setting Lift-Splat pair."""
+    from asyncdepth_plugin.engine import find_transforms
+    exp = LSS_DATA[name]
+    base = Config.fromfile(osp.join(REPO, 'configs', 'lss', LSS[name]))
+    ad = Config.fromfile(osp.join(REPO, 'configs', 'asyncdepth',
+                                  'lss-asyncdepth_' + LSS[name][4:]))
+    for cfg in (base, ad):
+        (train_aug, ), (test_aug, val_aug) = (find_transforms(cfg, 'RandomImageAug3D', w)
+                                              for w in ('train', 'test'))
+        assert test_aug == val_aug
+        assert tuple(train_aug.final_hw) == tuple(test_aug.final_hw) == exp['hw']
+        assert (tuple(train_aug.resize_lim), tuple(test_aug.resize_lim)) == exp['resize']
+        assert tuple(train_aug.bot_pct_lim) == tuple(test_aug.bot_pct_lim) == exp['crop']
+        assert find_transforms(cfg, 'LoadMultiViewImageFromFiles', 'train')[0].num_views == (
+            exp['cams'])
+        m = cfg.model
+        assert m.point_cloud_range == exp['pcr'] and m.cell_size == [0.4, 0.4]
+        assert tuple(m.view_transform.dbound) == (1.0, 60.0, 0.5)
+        assert m.view_transform.out_channels == 80 and m.view_transform.downsample == 2
+        assert m.img_backbone.type == 'mmdet.SwinTransformer' and m.img_backbone.depths == [
+            2, 2, 6, 2]
+        assert m.img_backbone.init_cfg is None and not cfg.allow_random_init   # refused
+        assert [h.type for h in cfg.custom_hooks] == ['RequirePretrainedHook']
+        assert len(m.bbox_head.tasks) == exp['tasks']
+        keys = cfg.optim_wrapper.paramwise_cfg.custom_keys
+        assert keys.img_backbone.lr_mult == 0.1
+        assert keys.absolute_pos_embed.decay_mult == 0
+        assert keys.relative_position_bias_table.decay_mult == 0
+        assert cfg.optim_wrapper.optimizer.lr == 1e-4 and cfg.train_dataloader.batch_size == 2
+        assert [s.type for s in cfg.param_scheduler][:3] == [
+            'LinearLR', 'CosineAnnealingLR', 'CosineAnnealingLR']
+        assert [s.get('eta_min_ratio') for s in cfg.param_scheduler[1:3]] == [5.0, 5e-5]
+    # AsyncDepth: the authors' depth branch (pretrained-style: BN frozen, raw metres),
+    # its stride-8 level joined before the depth net, 256 + 128 wide
+    fd = ad.model.depth_featurizer
+    assert fd.backbone.depth == 18 and fd.backbone.in_channels == 1 and fd.backbone.norm_eval
+    assert fd.neck.out_channels == 128 and fd.get('depth_encoding', 'raw') == 'raw'
+    assert ad.model.fusion.depth_levels == [0]
+    from mmdet3d.utils import register_all_modules
+
+    import asyncdepth_plugin  # noqa: F401
+    register_all_modules(init_default_scope=True)
+    model = MODELS.build(ad.model)
+    assert model.view_transform.depth_net.in_channels == 256 + 128
+    assert model.view_transform.num_bins == 118
+    assert isinstance(model.img_neck.fpn_convs[1], torch.nn.Identity)
+    assert isinstance(model.depth_featurizer.neck.fpn_convs[1], torch.nn.Identity)
+    assert not isinstance(model.depth_featurizer.neck.fpn_convs[0], torch.nn.Identity)
