@@ -46,7 +46,11 @@ def print_bev_pool(repeats):
         print(f"bev_pool, {name}: {r['points'] / 1e6:.2f} M frustum points, "
               f"{r['threads']} thread")
         print(f"  ops.bev_pool (index_add_) {r['bev_pool_ms']:8.1f} ms = "
-              f"{r['bev_pool_mpts_s']:7.2f} M points/s; loop reference on "
+              f"{r['bev_pool_mpts_s']:7.2f} M points/s; sort + cumsum {r['cumsum_ms']:8.1f} "
+              f"ms = {r['cumsum_mpts_s']:7.2f} M points/s (max difference "
+              f"{r['cumsum_max_diff']:.1e}); index_add_ "
+              f"{r['cumsum_ms'] / r['bev_pool_ms']:.1f}x faster")
+        print(f"  loop reference on "
               f"{r['loop_points']} points {r['loop_ms']:8.1f} ms = {r['loop_mpts_s']:.4f} M "
               f"points/s; {r['speedup']:.0f}x; same sums: {r['identical']}")
 

@@ -53,6 +53,21 @@ def test_bev_pool_equals_a_loop_in_values_and_gradients(device):
     torch.testing.assert_close(a.grad[0], w[bidx[0], :, iy[0], ix[0]])
 
 
+def test_the_benchmarks_sort_and_cumsum_pool_equals_bev_pool():
+    """The benchmark's anchor (sort by cell + cumulative sum) sums the same cells as
+    ``bev_pool``, on a non-square grid with several samples and empty cells."""
+    from projects.synthtown_study.synthtown_study.benchmarks import sort_cumsum_pool
+    g = torch.Generator().manual_seed(1)
+    m, c, b, grid = 5000, 3, 2, (9, 20)
+    feats = torch.randn(m, c, generator=g, dtype=torch.float64)
+    bidx = torch.randint(0, b, (m,), generator=g)
+    iy = torch.randint(0, grid[0], (m,), generator=g)
+    ix = torch.randint(0, grid[1] - 3, (m,), generator=g)      # last 3 columns empty
+    out = sort_cumsum_pool(feats, bidx, ix, iy, b, grid)
+    torch.testing.assert_close(out, bev_pool(feats, bidx, ix, iy, b, grid))
+    assert out.shape == (b, c, *grid) and (out[..., -3:] == 0).all()
+
+
 def _view_transform(**kw):
     cfg = dict(type='LSSViewTransform', in_channels=1, out_channels=2, feat_stride=8,
                pc_range=[-20.0, -20.0, -5.0, 20.0, 20.0, 3.0], cell_size=[0.5, 0.5],

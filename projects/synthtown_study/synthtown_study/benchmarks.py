@@ -9,9 +9,10 @@
   same input, each variant in a fresh process.
 - ``pipeline``: samples/s of the SynthTown training pipelines (baseline; AsyncDepth with
   and without the decoded-frame cache) against one training step, on a prepared world.
-- ``bev_pool``: ``ops.bev_pool`` (pure torch ``index_add_``) against a per-point Python
-  loop (``ops.bev_pool_reference``, timed on a subset), in frustum points per second, at
-  the SynthTown and the paper sizes; the outputs are compared on the subset.
+- ``bev_pool``: ``ops.bev_pool`` (pure torch ``index_add_``) against the sort +
+  cumulative-sum algorithm of BEVFusion's ``bev_pool`` (:func:`sort_cumsum_pool`) and a
+  per-point Python loop (``ops.bev_pool_reference``, timed on a subset), in frustum
+  points per second, at the SynthTown and the paper sizes; the outputs are compared.
 - ``lss``: Lift-Splat forward latency and peak memory with and without the AsyncDepth
   branch (six ring cameras), each variant in a fresh process.
 """
@@ -19,6 +20,7 @@ import copy
 import multiprocessing
 import resource
 import time
+from typing import Tuple
 
 import numpy as np
 import torch
@@ -27,6 +29,7 @@ from asyncdepth_plugin.ops import render_depth
 
 __all__ = ['lyft_sized_sample', 'ring_cameras', 'numpy_zbuffer', 'bench_render',
            'bench_render_chunks', 'bench_featurizer', 'bench_pipeline', 'bench_bev_pool',
+           'sort_cumsum_pool',
            'bench_lss']
 
 
@@ -307,18 +310,41 @@ def bench_pipeline(config, data_root, num_samples=120, batch_size=4, threads=2, 
     return out
 
 
+def sort_cumsum_pool(feats: torch.Tensor, batch_idx: torch.Tensor, ix: torch.Tensor,
+                     iy: torch.Tensor, batch_size: int,
+                     grid_yx: Tuple[int, int]) -> torch.Tensor:
+    """BEV pooling by sorting the points by cell and differencing a cumulative sum at the
+    cell boundaries (the algorithm of BEVFusion's ``bev_pool`` and of Lift-Splat's
+    QuickCumsum), in torch, for comparison with ``ops.bev_pool``. Same arguments and
+    output, (B, C, Y, X); the cumulative sum runs in the features' dtype."""
+    ny, nx = int(grid_yx[0]), int(grid_yx[1])
+    cell = (batch_idx * ny + iy) * nx + ix
+    cell, order = torch.sort(cell)
+    csum = feats[order].cumsum(0)
+    ends = torch.ones_like(cell, dtype=torch.bool)
+    ends[:-1] = cell[1:] != cell[:-1]                 # the last point of each cell's run
+    csum, cell = csum[ends], cell[ends]
+    sums = torch.cat([csum[:1], csum[1:] - csum[:-1]])
+    out = feats.new_zeros(batch_size * ny * nx, feats.shape[1])
+    out[cell] = sums
+    return out.view(batch_size, ny, nx, -1).permute(0, 3, 1, 2).contiguous()
+
+
 def bench_bev_pool(num_cams=6, num_bins=118, feat_hw=(48, 100), channels=80,
                    grid_yx=(256, 256), repeats=3, threads=1, loop_points=20000, seed=0):
-    """Frustum points per second of ``ops.bev_pool`` and of the per-point loop reference.
+    """Frustum points per second of ``ops.bev_pool``, of the sort + cumulative-sum
+    algorithm (:func:`sort_cumsum_pool`) and of the per-point loop reference.
 
     Random features and cells for ``num_cams x num_bins x h x w`` points (one sample);
-    ``bev_pool`` pools them all, the loop a random subset of ``loop_points`` (it is
-    linear in the points), and both outputs are compared on that subset.
+    ``bev_pool`` and the sort + cumsum pool them all, the loop a random subset of
+    ``loop_points`` (it is linear in the points), and the outputs are compared.
 
     Returns:
-        dict: ``points``, ``bev_pool_ms``, ``bev_pool_mpts_s``, ``loop_points``,
-        ``loop_ms``, ``loop_mpts_s``, ``speedup``, ``identical`` (max abs difference on
-        the subset below 1e-4), ``threads`` and the sizes.
+        dict: ``points``, ``bev_pool_ms``, ``bev_pool_mpts_s``, ``cumsum_ms``,
+        ``cumsum_mpts_s``, ``cumsum_max_diff`` (max abs difference to ``bev_pool``; the
+        cumulative sum loses precision over millions of points), ``loop_points``,
+        ``loop_ms``, ``loop_mpts_s``, ``speedup`` (over the loop), ``identical`` (max abs
+        difference to the loop on the subset below 1e-4), ``threads`` and the sizes.
     """
     from asyncdepth_plugin.ops import bev_pool, bev_pool_reference
     torch.set_num_threads(threads)
@@ -328,12 +354,15 @@ def bench_bev_pool(num_cams=6, num_bins=118, feat_hw=(48, 100), channels=80,
     iy = torch.randint(0, grid_yx[0], (m,), generator=g)
     ix = torch.randint(0, grid_yx[1], (m,), generator=g)
     b = torch.zeros(m, dtype=torch.long)
-    t, _ = _best_of(lambda: bev_pool(feats, b, ix, iy, 1, grid_yx), repeats)
+    t, pooled = _best_of(lambda: bev_pool(feats, b, ix, iy, 1, grid_yx), repeats)
+    t_cs, cs = _best_of(lambda: sort_cumsum_pool(feats, b, ix, iy, 1, grid_yx), repeats)
     sub = torch.randperm(m, generator=g)[:loop_points]
     args = (feats[sub], b[sub], ix[sub], iy[sub], 1, grid_yx)
     t_loop, ref = _best_of(lambda: bev_pool_reference(*args), 1)
     fast = bev_pool(*args)
     return dict(points=m, bev_pool_ms=1e3 * t, bev_pool_mpts_s=m / t / 1e6,
+                cumsum_ms=1e3 * t_cs, cumsum_mpts_s=m / t_cs / 1e6,
+                cumsum_max_diff=float((cs - pooled).abs().max()),
                 loop_points=len(sub), loop_ms=1e3 * t_loop,
                 loop_mpts_s=len(sub) / t_loop / 1e6,
                 speedup=(m / t) / (len(sub) / t_loop),
