@@ -17,12 +17,19 @@ import numpy as np
 from nuscenes.eval.common.utils import cummean
 from nuscenes.eval.detection.data_classes import DetectionMetricData
 
-__all__ = ['accumulate_class', 'yaw_abs_diff', 'scale_error']
+__all__ = ['accumulate_class', 'greedy_match', 'frame_offsets', 'yaw_abs_diff',
+           'scale_error']
 
 
 @numba.njit(cache=True)
-def _greedy_match(pred_frame, pred_xy, gt_start, gt_xy, dist_th):
+def greedy_match(pred_frame: np.ndarray, pred_xy: np.ndarray, gt_start: np.ndarray,
+                 gt_xy: np.ndarray, dist_th: float) -> np.ndarray:
     """Match predictions (already in processing order) to ground truth.
+
+    Each prediction, in the order given, takes the closest still-unmatched ground truth of
+    its frame if that is nearer than ``dist_th`` (xy distance, strict ``<``). Compiled with
+    numba: pass ``pred_frame`` and ``gt_start`` as int64 and the coordinates as contiguous
+    float64 arrays.
 
     Args:
         pred_frame: (P,) int frame index of each prediction.
@@ -53,6 +60,27 @@ def _greedy_match(pred_frame, pred_xy, gt_start, gt_xy, dist_th):
             taken[best_j] = True
             out[i] = best_j
     return out
+
+
+def frame_offsets(frame: np.ndarray, num_frames: int) -> np.ndarray:
+    """Where each frame's boxes start in an array grouped by frame, for :func:`greedy_match`.
+
+    Args:
+        frame (np.ndarray): (G,) int frame index of each box, in frame order.
+        num_frames (int): S, more than the largest frame index.
+
+    Returns:
+        np.ndarray: (S + 1,) int64; the boxes of frame s are ``[out[s], out[s + 1])``.
+
+    Raises:
+        ValueError: if ``frame`` is not in frame order.
+    """
+    frame = np.asarray(frame, dtype=np.int64)
+    if np.any(np.diff(frame) < 0):
+        raise ValueError('ground truth must be grouped by frame, in frame order')
+    start = np.zeros(int(num_frames) + 1, dtype=np.int64)
+    np.add.at(start, frame + 1, 1)
+    return np.cumsum(start)
 
 
 def yaw_abs_diff(yaw_gt: Union[np.ndarray, float], yaw_pred: Union[np.ndarray, float],
@@ -91,18 +119,14 @@ def accumulate_class(gt: Dict[str, np.ndarray], pred: Dict[str, np.ndarray],
     if npos == 0 or len(pred['frame']) == 0:
         return DetectionMetricData.no_predictions()
     num_frames = int(max(gt['frame'].max(), pred['frame'].max())) + 1
-    gt_start = np.zeros(num_frames + 1, dtype=np.int64)
-    np.add.at(gt_start, gt['frame'] + 1, 1)
-    gt_start = np.cumsum(gt_start)
-    if np.any(np.diff(gt['frame']) < 0):
-        raise ValueError('ground truth must be grouped by frame, in frame order')
+    gt_start = frame_offsets(gt['frame'], num_frames)
 
     idx = np.arange(len(pred['score']))
     order = np.lexsort((-idx, -pred['score']))  # score descending, ties: later first
-    match = _greedy_match(pred['frame'][order].astype(np.int64),
-                          np.ascontiguousarray(pred['xy'][order], dtype=np.float64),
-                          gt_start, np.ascontiguousarray(gt['xy'], dtype=np.float64),
-                          float(dist_th))
+    match = greedy_match(pred['frame'][order].astype(np.int64),
+                         np.ascontiguousarray(pred['xy'][order], dtype=np.float64),
+                         gt_start, np.ascontiguousarray(gt['xy'], dtype=np.float64),
+                         float(dist_th))
     is_tp = match >= 0
     if not is_tp.any():
         return DetectionMetricData.no_predictions()

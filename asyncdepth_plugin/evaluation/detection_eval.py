@@ -17,7 +17,7 @@ Definitions (the paper, and the authors' evaluation code):
   ``empty_class='nan'`` it is left out of the means instead.
 """
 from collections import OrderedDict
-from typing import Sequence, Tuple
+from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 from nuscenes.eval.detection.algo import calc_ap, calc_tp
@@ -26,14 +26,33 @@ from ..structures import enough_lidar_points
 from .accumulate import accumulate_class
 from .frame_boxes import FrameBoxes
 
-__all__ = ['evaluate_detections', 'DEFAULT_RANGES', 'TP_METRICS']
+__all__ = ['evaluate_detections', 'class_arrays', 'DEFAULT_RANGES', 'TP_METRICS']
 
 DEFAULT_RANGES = (('0-30', 0.0, 30.0), ('30-50', 30.0, 50.0), ('0-50', 0.0, 50.0))
 TP_METRICS = OrderedDict(ATE='trans_err', ASE='scale_err', AOE='orient_err')
 
 
-def _class_arrays(frames, cls, lo, hi, is_gt, min_gt_points=1):
-    """Concatenate one class's boxes in [lo, hi) over frames, keeping their order."""
+def class_arrays(frames: Sequence[Optional[FrameBoxes]], cls: int, lo: float, hi: float,
+                 is_gt: bool, min_gt_points: int = 1) -> Dict[str, np.ndarray]:
+    """One class's boxes in the range bucket [lo, hi) of every frame, as the arrays that
+    :func:`~asyncdepth_plugin.evaluation.accumulate_class` takes.
+
+    Args:
+        frames (Sequence[FrameBoxes | None]): One entry per frame (None or empty: no
+            boxes); the position in the sequence is the frame index.
+        cls (int): Class index.
+        lo (float): Lower bound of the ego xy distance, inclusive.
+        hi (float): Upper bound, exclusive.
+        is_gt (bool): Ground truth (filtered by ``min_gt_points`` where ``num_pts`` is
+            known) or predictions (with ``score``).
+        min_gt_points (int): Ground truth with fewer LiDAR points is left out (negative
+            counts, unknown, are kept). Defaults to 1.
+
+    Returns:
+        dict: ``frame`` (M,) int64 frame index, ``xy`` (M, 2) centre relative to the ego,
+        ``size`` (M, 3), ``yaw`` (M,), and for predictions ``score`` (M,); in frame order,
+        then box order.
+    """
     frame_idx, xy, size, yaw, score = [], [], [], [], []
     for f, boxes in enumerate(frames):
         if boxes is None or len(boxes) == 0:
@@ -135,8 +154,8 @@ def evaluate_detections(gts: Sequence[FrameBoxes], preds: Sequence[FrameBoxes],
     for name, lo, hi in ranges:
         ap_r, map_r, tp_r, ngt_r, npred_r, curves_r = {}, {}, {}, {}, {}, {}
         for c, cls in enumerate(class_names):
-            gt_c = _class_arrays(gts, c, lo, hi, is_gt=True, min_gt_points=min_gt_points)
-            pred_c = _class_arrays(pred_by_frame, c, lo, hi, is_gt=False)
+            gt_c = class_arrays(gts, c, lo, hi, is_gt=True, min_gt_points=min_gt_points)
+            pred_c = class_arrays(pred_by_frame, c, lo, hi, is_gt=False)
             ngt_r[cls], npred_r[cls] = len(gt_c['frame']), len(pred_c['frame'])
             empty = ngt_r[cls] == 0 and empty_class == 'nan'
             ap_r[cls], curves_r[cls] = {}, {}

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from .scene import RayScene
 
 __all__ = ['CameraSpec', 'LidarSpec', 'Rig', 'lyft_rig', 'ithaca_rig', 'render_camera',
-           'scan_lidar', 'Lighting']
+           'scan_lidar', 'pixel_rays', 'lidar_rays', 'Lighting']
 
 # ego <- camera axes, for a camera looking along ego +x
 CAM_AXES = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
@@ -128,10 +128,24 @@ def _texture(points):
     return 1.0 + 0.12 * n
 
 
+def pixel_rays(K: np.ndarray, hw: Tuple[int, int]) -> Tuple[np.ndarray, np.ndarray]:
+    """The rays of a camera's pixel centres, row by row (cached per ``K`` and ``hw``).
+
+    Args:
+        K (np.ndarray): (3, 3) intrinsics.
+        hw (tuple[int, int]): (H, W).
+
+    Returns:
+        tuple[np.ndarray, np.ndarray]: unit rays in the camera frame (H * W, 3), and the
+        length of each pixel's z = 1 ray (H * W,), which converts a distance along the ray
+        to camera depth. Both are read-only.
+    """
+    return _cached_pixel_rays(tuple(np.asarray(K, dtype=np.float64).ravel()),
+                              (int(hw[0]), int(hw[1])))
+
+
 @functools.lru_cache(maxsize=32)
-def _pixel_rays(k_flat, hw):
-    """Unit rays through the pixel centres in the camera frame (HW, 3), and the length of
-    the z = 1 ray of each pixel (HW,), which converts ray distance to camera depth."""
+def _cached_pixel_rays(k_flat, hw):
     h, w = hw
     u, v = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
     pix = np.stack([u.ravel(), v.ravel(), np.ones(h * w)], 1)
@@ -161,7 +175,7 @@ def render_camera(scene: 'RayScene', cam2global: np.ndarray, K: np.ndarray,
         camera-frame z of the surface seen at each pixel centre (inf where sky).
     """
     h, w = hw
-    unit_cam, norm = _pixel_rays(tuple(np.asarray(K, dtype=np.float64).ravel()), (h, w))
+    unit_cam, norm = pixel_rays(K, (h, w))
     d_global = unit_cam @ cam2global[:3, :3].T
     origins = np.broadcast_to(cam2global[:3, 3], d_global.shape).copy()
     hit = scene.cast(origins, d_global)
@@ -183,6 +197,17 @@ def render_camera(scene: 'RayScene', cam2global: np.ndarray, K: np.ndarray,
     return img, depth.reshape(h, w)
 
 
+def lidar_rays(spec: LidarSpec) -> np.ndarray:
+    """(B * A, 3) unit directions of a sweep's rays in the LiDAR frame, beam by beam (B
+    elevations), each beam from azimuth -pi over A equal steps: the rays of
+    :func:`scan_lidar`, in its order."""
+    ee, aa = np.meshgrid(spec.elevations,
+                         np.linspace(-np.pi, np.pi, spec.azimuth_steps, endpoint=False),
+                         indexing='ij')                     # (B, A)
+    return np.stack([np.cos(ee) * np.cos(aa), np.cos(ee) * np.sin(aa), np.sin(ee)],
+                    -1).reshape(-1, 3)
+
+
 def scan_lidar(scene: 'RayScene', lidar2global: np.ndarray, spec: LidarSpec,
                rng: np.random.Generator) -> np.ndarray:
     """One LiDAR sweep by ray casting, with range noise and dropout.
@@ -197,12 +222,8 @@ def scan_lidar(scene: 'RayScene', lidar2global: np.ndarray, spec: LidarSpec,
         np.ndarray: (P, spec.columns) float32 points in the LiDAR frame: x, y, z,
         intensity (0-100) and, with 5 columns, the ring (beam index).
     """
-    el = spec.elevations
-    az = np.linspace(-np.pi, np.pi, spec.azimuth_steps, endpoint=False)
-    ee, aa = np.meshgrid(el, az, indexing='ij')            # (B, A)
-    d_lidar = np.stack([np.cos(ee) * np.cos(aa), np.cos(ee) * np.sin(aa), np.sin(ee)],
-                       -1).reshape(-1, 3)
-    ring = np.repeat(np.arange(len(el)), spec.azimuth_steps)
+    d_lidar = lidar_rays(spec)
+    ring = np.repeat(np.arange(len(spec.elevations)), spec.azimuth_steps)
     rot = lidar2global[:3, :3]
     d_global = d_lidar @ rot.T
     origins = np.broadcast_to(lidar2global[:3, 3], d_global.shape).copy()

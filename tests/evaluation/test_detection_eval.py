@@ -7,7 +7,7 @@ from nuscenes.eval.detection.algo import accumulate, calc_ap, calc_tp
 from pyquaternion import Quaternion
 
 from asyncdepth_plugin.evaluation import FrameBoxes, accumulate_class, evaluate_detections
-from asyncdepth_plugin.evaluation.detection_eval import _class_arrays
+from asyncdepth_plugin.evaluation.detection_eval import class_arrays
 
 CLASSES = ('car', 'pedestrian')
 
@@ -215,8 +215,8 @@ def test_agrees_with_nuscenes_devkit(seed):
     gts, preds = _random_case(np.random.default_rng(seed))
     gt_dev, pred_dev = _to_devkit(gts, False), _to_devkit(preds, True)
     for c, cls in enumerate(CLASSES):
-        gt_c = _class_arrays(gts, c, 0, np.inf, is_gt=True)
-        pred_c = _class_arrays(preds, c, 0, np.inf, is_gt=False)
+        gt_c = class_arrays(gts, c, 0, np.inf, is_gt=True)
+        pred_c = class_arrays(preds, c, 0, np.inf, is_gt=False)
         for th in (0.5, 1.0, 2.0, 4.0):
             ref = accumulate(gt_dev, pred_dev, cls, center_distance, th)
             ours = accumulate_class(gt_c, pred_c, th)

@@ -7,7 +7,7 @@ already expanded) and runs what mmengine's TestLoop runs (``test_step``, ``proce
 """
 import copy
 import os.path as osp
-from typing import List, Optional
+from typing import List, Optional, Tuple
 
 import torch
 from mmdet3d.registry import DATASETS
@@ -18,7 +18,7 @@ from tqdm import tqdm
 
 from .comparison import load_metrics
 
-__all__ = ['evaluate_model', 'frame_subset']
+__all__ = ['evaluate_model', 'process_test_set', 'frame_subset']
 
 
 def frame_subset(dataset_cfg: dict, frame_stride: int) -> List[int]:
@@ -35,6 +35,39 @@ def frame_subset(dataset_cfg: dict, frame_stride: int) -> List[int]:
         if rank[idx] % frame_stride == 0:
             keep.append(i)
     return keep
+
+
+def process_test_set(model: torch.nn.Module, cfg: Config, out_dir: Optional[str] = None,
+                     method: str = 'model', max_samples: Optional[int] = None,
+                     frame_stride: int = 1, progress: bool = True) -> Tuple[Evaluator, int]:
+    """Run ``cfg.test_dataloader`` through ``model`` into ``cfg.test_evaluator``, without
+    evaluating: the evaluator holds the processed results (``evaluator.metrics[0].results``).
+
+    The arguments are those of :func:`evaluate_model`; ``out_dir`` may be None when the
+    evaluator's ``evaluate`` is not called.
+
+    Returns:
+        tuple[Evaluator, int]: the evaluator, its ``dataset_meta`` set, and the number of
+        samples processed.
+    """
+    loader_cfg = copy.deepcopy(cfg.test_dataloader)
+    loader_cfg.update(persistent_workers=False)
+    if frame_stride > 1:
+        loader_cfg.dataset['indices'] = frame_subset(loader_cfg.dataset, frame_stride)
+    if max_samples is not None:
+        indices = loader_cfg.dataset.get('indices')
+        loader_cfg.dataset['indices'] = (int(max_samples) if indices is None else
+                                         list(indices)[:int(max_samples)])
+    loader = Runner.build_dataloader(loader_cfg)
+    ev_cfg = dict(copy.deepcopy(cfg.test_evaluator), output_dir=out_dir, method_name=method)
+    evaluator = Evaluator(ev_cfg)
+    evaluator.dataset_meta = loader.dataset.metainfo
+    model.eval()
+    with torch.no_grad():
+        for batch in tqdm(loader, desc=method, unit='sample', disable=not progress,
+                          leave=False):
+            evaluator.process(data_samples=model.test_step(batch), data_batch=batch)
+    return evaluator, len(loader.dataset)
 
 
 def evaluate_model(model: torch.nn.Module, cfg: Config, out_dir: str, method: str = 'model',
@@ -56,22 +89,8 @@ def evaluate_model(model: torch.nn.Module, cfg: Config, out_dir: str, method: st
     Returns:
         dict: the results dict of the metric's ``metrics.json``.
     """
-    loader_cfg = copy.deepcopy(cfg.test_dataloader)
-    loader_cfg.update(persistent_workers=False)
-    if frame_stride > 1:
-        loader_cfg.dataset['indices'] = frame_subset(loader_cfg.dataset, frame_stride)
-    if max_samples is not None:
-        indices = loader_cfg.dataset.get('indices')
-        loader_cfg.dataset['indices'] = (int(max_samples) if indices is None else
-                                         list(indices)[:int(max_samples)])
-    loader = Runner.build_dataloader(loader_cfg)
-    ev_cfg = dict(copy.deepcopy(cfg.test_evaluator), output_dir=out_dir, method_name=method)
-    evaluator = Evaluator(ev_cfg)
-    evaluator.dataset_meta = loader.dataset.metainfo
-    model.eval()
-    with torch.no_grad():
-        for batch in tqdm(loader, desc=method, unit='sample', disable=not progress,
-                          leave=False):
-            evaluator.process(data_samples=model.test_step(batch), data_batch=batch)
-    evaluator.evaluate(len(loader.dataset))
+    evaluator, num_samples = process_test_set(
+        model, cfg, out_dir, method=method, max_samples=max_samples,
+        frame_stride=frame_stride, progress=progress)
+    evaluator.evaluate(num_samples)
     return load_metrics(osp.join(out_dir, 'metrics.json'))
