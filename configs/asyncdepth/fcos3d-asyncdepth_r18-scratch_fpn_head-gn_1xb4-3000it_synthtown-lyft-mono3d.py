@@ -5,5 +5,4 @@ _base_ = ['../fcos3d/fcos3d_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-m
           '../_base_/asyncdepth/depth-branch_scratch.py', '../_base_/asyncdepth/past-traversals.py']
 model = dict(_base_.depth_branch, type='AsyncDepthFCOSMono3D')
 train_dataloader = dict(dataset=dict(pipeline=_base_.load_train + _base_.past_train + _base_.aug_train + _base_.render + _base_.pack_train))
-test_dataloader = dict(dataset=dict(pipeline=_base_.load_test + _base_.past_test + _base_.aug_test + _base_.render + _base_.pack_test))
-val_dataloader = test_dataloader
+test_dataloader = val_dataloader = dict(dataset=dict(pipeline=_base_.load_test + _base_.past_test + _base_.aug_test + _base_.render + _base_.pack_test))

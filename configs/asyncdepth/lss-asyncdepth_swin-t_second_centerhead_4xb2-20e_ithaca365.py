@@ -5,5 +5,4 @@ _base_ = ['../lss/lss_swin-t_second_centerhead_4xb2-20e_ithaca365.py',
           '../_base_/asyncdepth/depth-branch.py', '../_base_/asyncdepth/past-traversals.py']
 model = dict(_base_.depth_branch, type='AsyncDepthLSSDetector', fusion=_base_.lss_fusion)
 train_dataloader = dict(dataset=dict(pipeline=_base_.load_train + _base_.past_train + _base_.aug_train + _base_.render + _base_.pack_train))
-test_dataloader = dict(dataset=dict(pipeline=_base_.load_test + _base_.past_test + _base_.aug_test + _base_.render + _base_.pack_test))
-val_dataloader = test_dataloader
+test_dataloader = val_dataloader = dict(dataset=dict(pipeline=_base_.load_test + _base_.past_test + _base_.aug_test + _base_.render + _base_.pack_test))

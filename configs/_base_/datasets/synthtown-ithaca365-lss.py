@@ -9,9 +9,8 @@ raw_prefix = 'synthtown-ithaca365'
 synthtown_aug = dict(final_hw=(96, 160), resize_lim=(0.80, 0.92), bot_pct_lim=(0.0, 0.1))
 aug_train = [dict(_base_.aug_train[0], **synthtown_aug)] + _base_.aug_train[1:]
 aug_test = [dict(_base_.aug_test[0], final_hw=(96, 160), resize_lim=(0.86, 0.86))]
-synthtown = dict(data_prefix=dict(pts=raw_prefix, img=raw_prefix))
-train_dataloader = dict(num_workers=1,
-                        dataset=dict(**synthtown, pipeline=_base_.load_train + aug_train + _base_.pack_train))
-test_dataloader = dict(num_workers=1,
-                       dataset=dict(**synthtown, pipeline=_base_.load_test + aug_test + _base_.pack_test))
-val_dataloader = test_dataloader
+train_pipeline, test_pipeline = (_base_.load_train + aug_train + _base_.pack_train,
+                                 _base_.load_test + aug_test + _base_.pack_test)
+prefix = dict(data_prefix=dict(pts=raw_prefix, img=raw_prefix))
+train_dataloader = dict(num_workers=1, dataset=dict(prefix, pipeline=train_pipeline))
+test_dataloader = val_dataloader = dict(num_workers=1, dataset=dict(prefix, pipeline=test_pipeline))

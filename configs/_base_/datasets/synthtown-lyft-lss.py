@@ -9,10 +9,8 @@ raw_prefix = 'synthtown-lyft/v1.01-train'
 img_aug = dict(final_hw=(96, 128), resize_lim=(0.80, 0.92), bot_pct_lim=(0.0, 0.1))
 aug_train = [dict(_base_.aug_train[0], **img_aug)] + _base_.aug_train[1:]
 aug_test = [dict(_base_.aug_test[0], final_hw=img_aug['final_hw'], resize_lim=(0.86, 0.86))]
-train_dataloader = dict(num_workers=1, dataset=dict(
-    data_prefix=dict(pts=raw_prefix, img=raw_prefix),
-    pipeline=_base_.load_train + aug_train + _base_.pack_train))
-test_dataloader = dict(num_workers=1, dataset=dict(
-    data_prefix=dict(pts=raw_prefix, img=raw_prefix),
-    pipeline=_base_.load_test + aug_test + _base_.pack_test))
-val_dataloader = test_dataloader
+train_pipeline = _base_.load_train + aug_train + _base_.pack_train
+test_pipeline = _base_.load_test + aug_test + _base_.pack_test
+data = dict(data_prefix=dict(pts=raw_prefix, img=raw_prefix))
+train_dataloader = dict(num_workers=1, dataset=dict(data, pipeline=train_pipeline))
+test_dataloader = val_dataloader = dict(num_workers=1, dataset=dict(data, pipeline=test_pipeline))
