@@ -142,9 +142,16 @@ def test_chunk_culling_is_exact_on_scan_ordered_and_shuffled_points():
     assert 0.05 < visible.float().mean() < 0.6          # culling really skips chunks
     ref = numpy_zbuffer(pts, l2i, (60, 100))
     assert (ref > 0).sum() > 2000
-    np.testing.assert_array_equal(render_depth(tp, tl, (60, 100)).numpy(), ref)
+    # culling changes nothing: the same maps as one point per chunk (no culling), bit for
+    # bit, in scan order and shuffled
+    unculled = render_depth(tp, tl, (60, 100), chunk_size=1)
+    assert torch.equal(render_depth(tp, tl, (60, 100)), unculled)
     perm = torch.from_numpy(np.random.default_rng(0).permutation(len(pts)))
-    np.testing.assert_array_equal(render_depth(tp[perm], tl, (60, 100)).numpy(), ref)
+    assert torch.equal(render_depth(tp[perm], tl, (60, 100)), unculled)
+    # and the numpy reference's pixels and depths (torch may fuse the projection's
+    # multiply-adds where numpy does not: a last-bit difference on some CPUs)
+    np.testing.assert_array_equal(unculled.numpy() > 0, ref > 0)
+    np.testing.assert_allclose(unculled.numpy(), ref, rtol=1e-6, atol=0)
 
 
 def test_non_finite_points_are_dropped_without_hiding_their_chunk():
