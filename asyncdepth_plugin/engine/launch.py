@@ -17,6 +17,7 @@ from mmengine.registry import RUNNERS
 from mmengine.runner import Runner
 
 from ..compat import init_cpu_distributed
+from .checkpoints import find_resumable_checkpoint
 
 __all__ = ['parse_train_args', 'parse_test_args', 'build_runner', 'train_main', 'test_main']
 
@@ -44,7 +45,8 @@ def parse_train_args(argv=None):
                         help='scale the learning rate with the total batch size')
     parser.add_argument('--resume', nargs='?', type=str, const='auto',
                         help='resume from this checkpoint, or without a value from the '
-                        'latest one in the work dir')
+                        'latest one in the work dir (incomplete or corrupt checkpoints are '
+                        'skipped, with a warning naming them)')
     _add_common(parser)
     args = parser.parse_args(argv)
     os.environ.setdefault('LOCAL_RANK', str(args.local_rank))
@@ -77,7 +79,9 @@ def _load_cfg(args):
     return cfg
 
 
-def _apply_train_args(cfg, args):
+def _apply_train_args(cfg, args, notes=None):
+    """``args`` into ``cfg``; warnings about skipped checkpoints go to ``notes`` (a list)
+    when given, else to the current logger."""
     if args.amp:
         if cfg.optim_wrapper.get('type', 'OptimWrapper') == 'AmpOptimWrapper':
             print_log('AMP training is already enabled in your config.', logger='current',
@@ -95,14 +99,14 @@ def _apply_train_args(cfg, args):
             raise RuntimeError('--auto-scale-lr needs auto_scale_lr.base_batch_size in the '
                                'config')
         cfg.auto_scale_lr.enable = True
-    if args.resume == 'auto':
-        cfg.resume = True
-        cfg.load_from = None
-    elif args.resume is not None:
-        if not osp.isfile(args.resume):
-            raise FileNotFoundError(f'--resume checkpoint {args.resume!r} not found')
-        cfg.resume = True
-        cfg.load_from = args.resume
+    if args.resume is not None:
+        # the newest complete checkpoint: incomplete / corrupt files are skipped, named
+        # (the warnings are logged once the runner's logger exists, see train_main)
+        ckpt = find_resumable_checkpoint(
+            cfg.work_dir, explicit=None if args.resume == 'auto' else args.resume,
+            warn=None if notes is None else notes.append)
+        cfg.resume = ckpt is not None
+        cfg.load_from = ckpt
     return cfg
 
 
@@ -116,8 +120,11 @@ def build_runner(cfg):
 def train_main(argv=None):
     """Entry point of ``tools/train.py``."""
     args = parse_train_args(argv)
-    cfg = _apply_train_args(_load_cfg(args), args)
+    notes = []
+    cfg = _apply_train_args(_load_cfg(args), args, notes)
     runner = build_runner(cfg)
+    for note in notes:
+        runner.logger.warning(note)
     runner.train()
     _end_distributed()
     return runner

@@ -50,6 +50,6 @@ param_scheduler = [dict(type='LinearLR', start_factor=1.0 / 3, by_epoch=False, b
                         end=5)]
 default_hooks = dict(
     logger=dict(type='LoggerHook', interval=5),
-    checkpoint=dict(type='CheckpointHook', by_epoch=False, interval=10, max_keep_ckpts=2),
+    checkpoint=dict(type='AtomicCheckpointHook', by_epoch=False, interval=10, max_keep_ckpts=2),
     visualization=dict(type='Det3DVisualizationHook', draw=False))
 log_processor = dict(window_size=5, by_epoch=False)

@@ -15,7 +15,7 @@ param_scheduler = [
     dict(type='LinearLR', start_factor=0.33333333, by_epoch=False, begin=0, end=500),
     dict(type='CosineAnnealingLR', T_max=20, eta_min=1e-7, by_epoch=True, begin=0, end=20)]
 default_hooks = dict(logger=dict(type='LoggerHook', interval=50),
-                     checkpoint=dict(type='CheckpointHook', interval=1, max_keep_ckpts=3),
+                     checkpoint=dict(type='AtomicCheckpointHook', interval=1, max_keep_ckpts=3),
                      visualization=dict(type='Det3DVisualizationHook', draw=False))
 log_processor = dict(window_size=50, by_epoch=True)
 auto_scale_lr = dict(enable=False, base_batch_size=8)

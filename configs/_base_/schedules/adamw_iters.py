@@ -21,7 +21,7 @@ param_scheduler = [
          eta_min=1e-5)]
 default_hooks = dict(
     logger=dict(type='LoggerHook', interval=50),
-    checkpoint=dict(type='CheckpointHook', by_epoch=False, interval=500, max_keep_ckpts=2),
+    checkpoint=dict(type='AtomicCheckpointHook', by_epoch=False, interval=500, max_keep_ckpts=2),
     visualization=dict(type='Det3DVisualizationHook', draw=False))
 log_processor = dict(window_size=50, by_epoch=False)
 randomness = dict(seed=0)

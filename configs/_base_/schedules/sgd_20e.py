@@ -16,7 +16,7 @@ param_scheduler = [
     dict(type='MultiStepLR', begin=0, end=20, by_epoch=True, milestones=[10, 15],
          gamma=0.1)]
 default_hooks = dict(logger=dict(type='LoggerHook', interval=50),
-                     checkpoint=dict(type='CheckpointHook', interval=1, max_keep_ckpts=3),
+                     checkpoint=dict(type='AtomicCheckpointHook', interval=1, max_keep_ckpts=3),
                      visualization=dict(type='Det3DVisualizationHook', draw=False))
 log_processor = dict(window_size=50, by_epoch=True)
 auto_scale_lr = dict(enable=False, base_batch_size=8)
