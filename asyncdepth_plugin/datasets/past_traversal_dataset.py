@@ -10,7 +10,11 @@ path of the traversal store, so a transform (LoadPastTraversals) can load the po
   the frame's (the metric merges a frame's cameras by it), ``cam_name`` names the camera.
 
 In test mode a sample is never replaced by another one (mmengine's BaseDataset raises
-instead of refetching; ``filter_empty_gt`` only acts in training).
+instead of refetching; ``filter_empty_gt`` only acts in training). In training, with the
+``ResumableSampler`` of the configs, a sample's random augmentation and the replacement of
+a sample without boxes are drawn from its place in the sampler's stream (seed, epoch,
+position), so a resumed run trains on exactly the samples of the uninterrupted one
+(:mod:`..utils.sample_rng`).
 
 ``min_lidar_pts`` drops training targets that the keyframe's LiDAR scan has fewer points
 in (mmdet3d's ``use_valid_flag`` idea, for both load types): LiDAR-labelled datasets seldom
@@ -28,6 +32,7 @@ from mmdet3d.registry import DATASETS
 from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
 
 from ..structures import enough_lidar_points
+from ..utils.sample_rng import replacement_rng, sample_rngs, stream_key
 
 __all__ = ['PastTraversalDataset', 'LyftResplitDataset', 'Ithaca365Dataset']
 
@@ -126,6 +131,30 @@ class PastTraversalDataset(Det3DDataset):
         keep = enough_lidar_points([i['num_lidar_pts'] for i in instances],
                                    self.min_lidar_pts)
         return [i for i, k in zip(instances, keep) if k]
+
+    def __getitem__(self, idx):
+        """The sample after the pipeline. In training, an index from a
+        ``ResumableSampler`` (a ``StreamIndex``) seeds the pipeline's random augmentation
+        and the draw that replaces a sample the pipeline drops (``filter_empty_gt``: no
+        box), so a resumed run gets the samples of the uninterrupted one
+        (:mod:`...utils.sample_rng`). Other indices: mmengine's behaviour."""
+        key = stream_key(idx)
+        if key is None or self.test_mode:
+            return super().__getitem__(idx if key is None else int(idx))
+        if not self._fully_initialized:
+            self.full_init()
+        first = idx = int(idx)
+        draw = replacement_rng(key)
+        for attempt in range(self.max_refetch + 1):
+            with sample_rngs(key, attempt):
+                data = self.prepare_data(idx)
+            if data is not None:
+                return data
+            idx = int(draw.integers(len(self)))
+        raise RuntimeError(f'{self.ann_file}: no training sample with boxes after '
+                           f'{self.max_refetch + 1} draws from sample {first} (the pipeline '
+                           'drops samples without boxes, filter_empty_gt=True); check the '
+                           'classes and the box filters, or set filter_empty_gt=False')
 
     def get_data_info(self, idx):
         """The sample; in ``mv_image_based`` mode ``sample_idx`` is the frame's (mmengine

@@ -10,8 +10,11 @@ far more on a real dataset). Here the position is computed instead:
 - ``ResumableIterBasedTrainLoop`` is mmengine's loop that, when it resumes at iteration k
   with such a sampler, sets the epoch to ``k // B`` and skips ``(k % B) * batch_size``
   indices (B batches per epoch), then starts the loader once. The batches that follow are
-  those of an uninterrupted run; the random augmentation of the data workers is drawn
-  afresh (so is mmengine's, whose workers restart on resume too).
+  those of an uninterrupted run. Each index comes as a ``StreamIndex`` (an int with
+  ``(seed, epoch, rank, position)``): the AsyncDepth datasets seed the sample's random
+  augmentation and the replacement of a sample without boxes from it, not from the
+  workers' generators (which restart on resume), so the resumed samples are the
+  uninterrupted run's, augmentation included (utils/sample_rng.py).
 
 With another sampler the loop logs a warning and advances by loading, as mmengine does.
 """
@@ -24,6 +27,8 @@ from mmengine.dataset import DefaultSampler
 from mmengine.logging import print_log
 from mmengine.runner import IterBasedTrainLoop
 from torch.utils.data import BatchSampler
+
+from ..utils.sample_rng import StreamIndex
 
 __all__ = ['ResumableSampler', 'ResumableIterBasedTrainLoop']
 
@@ -44,7 +49,11 @@ class ResumableSampler(DefaultSampler):
 
     def __iter__(self) -> Iterator[int]:
         skip, self._skip = self._skip, 0
-        return itertools.islice(super().__iter__(), skip, None)
+        # each index carries (seed, epoch, rank, position): the datasets seed a sample's
+        # augmentation and its replacements from it (utils/sample_rng.py)
+        key = (self.seed, self.epoch, self.rank)
+        stream = (StreamIndex(i, key + (pos, )) for pos, i in enumerate(super().__iter__()))
+        return itertools.islice(stream, skip, None)
 
 
 class _AlreadyConsumed:

@@ -84,3 +84,33 @@ def test_resume_by_position_with_persistent_worker_processes(tmp_path):
     train(tmp_path / 'b', 'first_w', 5, 'ResumableSampler', workers=1)
     rest, _ = train(tmp_path / 'b', 'rest_w', 7, 'ResumableSampler', resume=True, workers=1)
     assert len(full) == 7 and rest == full[5:]
+
+
+def test_sampler_indices_carry_their_place_in_the_stream():
+    """What the datasets seed a sample's augmentation from: (seed, epoch, rank, position),
+    the same after a skip and through the pickling that sends it to a worker."""
+    import pickle
+
+    from asyncdepth_plugin.utils.sample_rng import sample_rngs, stream_key
+    s = ResumableSampler(list(range(10)), shuffle=True, seed=3)
+    s.set_epoch(2)
+    full = list(s)
+    s.skip(4)
+    rest = list(s)
+    assert [stream_key(i) for i in full] == [(3, 2, 0, p) for p in range(10)]
+    assert [(int(i), stream_key(i)) for i in rest] == [(int(i), stream_key(i))
+                                                        for i in full[4:]]
+    back = pickle.loads(pickle.dumps(rest[0]))
+    assert back == rest[0] and stream_key(back) == stream_key(rest[0])
+    # the draws depend on the key only, and the caller's generators are left as they were
+    import numpy as np
+    np.random.seed(7)
+    before = np.random.get_state()[1].copy()
+    with sample_rngs(stream_key(full[5])):
+        a = np.random.rand(3)
+    with sample_rngs(stream_key(rest[1])):
+        b = np.random.rand(3)
+    with sample_rngs(stream_key(full[6])):
+        c = np.random.rand(3)
+    assert (a == b).all() and not (a == c).all()
+    assert (np.random.get_state()[1] == before).all()
