@@ -3,5 +3,9 @@
 _base_ = ['mmdet3d::_base_/default_runtime.py']
 custom_imports = dict(imports=['asyncdepth_plugin'], allow_failed_imports=False)
 runner_type = 'AsyncDepthRunner'
-# checkpoints written then renamed, old ones deleted after (engine/checkpoints.py)
-default_hooks = dict(checkpoint=dict(type='AtomicCheckpointHook'))
+# checkpoints written then renamed, old ones deleted after (engine/checkpoints.py); a
+# checkpoint of another model refused unless allow_partial_checkpoint (warm start: what
+# starts from random init is logged; engine/checkpoint_match.py)
+default_hooks = dict(checkpoint=dict(type='AtomicCheckpointHook'),
+                     checkpoint_match=dict(type='CheckpointMatchHook'))
+allow_partial_checkpoint = False
