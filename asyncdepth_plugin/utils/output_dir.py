@@ -9,13 +9,16 @@ of ``OUT`` never sees a half-built output, and an ``OUT`` that is replaced
 import json
 import os
 import os.path as osp
+import re
 import shutil
+from typing import List
 
 from .atomic_io import atomic_write
 
-__all__ = ['check_out_dir', 'begin_partial', 'publish_partial']
+__all__ = ['check_out_dir', 'begin_partial', 'publish_partial', 'remove_temporaries']
 
 MANIFEST = '.manifest.json'
+_TEMPORARY = re.compile(r'^\..+\.tmp$')
 
 
 def check_out_dir(out_dir: str, overwrite: bool = False) -> str:
@@ -62,8 +65,22 @@ def begin_partial(out_dir: str, manifest: dict) -> str:
     return work
 
 
+def remove_temporaries(folder: str) -> List[str]:
+    """Delete the temporaries of :func:`atomic_write` (``.NAME.XXXX.tmp``) under
+    ``folder``, left by writes a kill interrupted; returns their paths."""
+    removed = []
+    for d, _, files in os.walk(folder):
+        for name in files:
+            if _TEMPORARY.match(name):
+                os.remove(osp.join(d, name))
+                removed.append(osp.join(d, name))
+    return removed
+
+
 def publish_partial(work: str, out_dir: str) -> None:
-    """Rename the finished ``work`` folder to ``out_dir`` (replacing an old one whole)."""
+    """Rename the finished ``work`` folder to ``out_dir`` (replacing an old one whole),
+    after deleting the temporaries of interrupted writes and the manifest."""
+    remove_temporaries(work)
     if osp.exists(osp.join(work, MANIFEST)):
         os.remove(osp.join(work, MANIFEST))
     if osp.isdir(out_dir):

@@ -415,3 +415,122 @@ def test_ithaca_bestpos_is_read_with_the_devkit_flat_keys():
     nested = {'token': 'sd2', 'bestpos': {'field': {'pos_type': {'type': 56}}}}
     with pytest.raises(KeyError, match="sample_data sd2: no bestpos field 'field.pos_type"):
         Ithaca365Tables.is_accurate(nested)
+
+
+def _all_files(root):
+    return {osp.relpath(osp.join(d, f), root): osp.getsize(osp.join(d, f))
+            for d, _, files in os.walk(root) for f in files}
+
+
+def test_orphan_temporaries_of_a_kill_are_not_published(synthtown_lyft, prepared_lyft,
+                                                        tmp_path, monkeypatch):
+    """A kill -9 leaves the dot-file temporaries of the writes it interrupted (a store frame,
+    an info file) in OUT.partial: the rerun deletes them before publishing, and the
+    summary's byte count is what is on disk."""
+    from asyncdepth_plugin.datasets.converters import create as create_mod
+    root, clean = synthtown_lyft[0], prepared_lyft[1]
+    out = str(tmp_path / 'out')
+    real = create_mod.build_store
+
+    def killed(jobs, store_dir, *args, **kwargs):
+        real(jobs[:5], store_dir, *args, **kwargs)
+        raise KeyboardInterrupt
+    monkeypatch.setattr(create_mod, 'build_store', killed)
+    with pytest.raises(KeyboardInterrupt):
+        create_lyft(root, out, progress=False)
+    work = out + '.partial'
+    store_tmp = glob.glob(osp.join(work, 'traversal_store', '*', '*.bin'))[0]
+    orphans = [osp.join(osp.dirname(store_tmp), '.' + osp.basename(store_tmp) + '.zpl8p5ty.tmp'),
+               osp.join(work, '.lyft_infos_train.pkl.k2j4x9.tmp')]
+    for path in orphans:
+        with open(path, 'wb') as f:
+            f.write(b'\0' * 8192)
+    monkeypatch.setattr(create_mod, 'build_store', real)
+    summary = create_lyft(root, out, progress=False)
+    files = _all_files(out)
+    assert not [p for p in files if osp.basename(p).startswith('.')], files
+    assert sorted(files) == sorted(_all_files(clean))
+    store = {p: n for p, n in files.items() if p.startswith('traversal_store' + os.sep)}
+    assert summary['store']['total_bytes'] == sum(store.values())
+
+
+def test_pool_workers_stop_when_the_build_is_killed(tmp_path):
+    """kill -9 of the main process of a 2-worker store build: its workers end with it and
+    write nothing more."""
+    import signal
+    import sys
+    import time
+    # frames large enough that a worker's chunk of 8 takes about a second, as on Lyft
+    raw = str(tmp_path / 'big.bin')
+    rng = np.random.default_rng(0)
+    rng.uniform(-60, 60, size=(300000, 5)).astype(np.float32).tofile(raw)
+    store = tmp_path / 'store'
+    script = tmp_path / 'build.py'
+    script.write_text(
+        'import numpy as np\n'
+        'from asyncdepth_plugin.datasets.traversals.build_store import build_store\n'
+        f'jobs = [("%032x" % i, {raw!r}, np.eye(4)) for i in range(100000)]\n'
+        f'build_store(jobs, {str(store)!r}, 5, workers=2, progress=False)\n')
+    proc = subprocess.Popen([sys.executable, str(script)], cwd=str(tmp_path),
+                            env=dict(os.environ, PYTHONPATH=osp.dirname(osp.dirname(
+                                osp.dirname(osp.abspath(__file__))))))
+
+    def count():
+        return sum(len(f) for _, _, f in os.walk(store))
+
+    def children(pid):
+        out = []
+        for entry in os.listdir('/proc'):
+            if entry.isdigit():
+                try:
+                    stat = open(f'/proc/{entry}/stat').read()
+                except OSError:
+                    continue
+                if int(stat.rsplit(')', 1)[1].split()[1]) == pid:
+                    out.append(int(entry))
+        return out
+
+    def alive(pid):
+        try:
+            return open(f'/proc/{pid}/stat').read().rsplit(')', 1)[1].split()[0] != 'Z'
+        except OSError:
+            return False
+
+    try:
+        deadline = time.time() + 120
+        while count() < 4 and time.time() < deadline and proc.poll() is None:
+            time.sleep(0.02)
+        assert count() >= 4, 'the build did not start'
+        workers = children(proc.pid)
+        assert len(workers) >= 2, workers
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        time.sleep(0.2)
+        assert not [w for w in workers if alive(w)], 'pool workers outlived their parent'
+        after = count()
+        time.sleep(1.0)
+        assert count() == after
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        for w in children(proc.pid) + (workers if 'workers' in locals() else []):
+            if alive(w):
+                os.kill(w, signal.SIGKILL)
+
+
+def test_truncated_lidar_files_read_with_the_fallback_are_counted(synthtown_lyft, tmp_path):
+    copy = tmp_path / 'lyft'
+    subprocess.run(['cp', '-al', synthtown_lyft[0], str(copy)], check=True)
+    victim = sorted(glob.glob(str(copy / 'v1.01-train' / 'lidar' / '*.bin')))[3]
+    data = open(victim, 'rb').read()
+    os.remove(victim)                               # a hard link: do not edit the original
+    with open(victim, 'wb') as f:
+        f.write(data[:-8])                          # 2 floats short of a whole point
+    with pytest.warns(TruncatedLidarFileWarning):
+        summary = create_lyft(str(copy), str(tmp_path / 'out'), progress=False)
+    assert summary['fallbacks']['on_truncated'] == 'pad'
+    names = summary['fallbacks']['truncated_lidar_file_names']
+    assert summary['fallbacks']['truncated_lidar_files'] == len(names)
+    assert names == [victim]
+    assert json.load(open(tmp_path / 'out' / 'summary.json'))['fallbacks'] == \
+        summary['fallbacks']

@@ -79,11 +79,20 @@ def _begin(name, root, table_dir, out_dir, overwrite, options):
 
 
 def _remove_orphans(store_dir, tokens):
-    """Delete store files that no info file references (from an interrupted build)."""
-    keep = {frame_path(store_dir, t) for t in tokens}
-    for path in glob.glob(osp.join(store_dir, '*', '*')):
-        if path not in keep:
-            os.remove(path)
+    """Delete store files that no info file references (from an interrupted build), dot
+    files included (the temporaries of writes a kill interrupted)."""
+    keep = {osp.abspath(frame_path(store_dir, t)) for t in tokens}
+    for d, _, files in os.walk(store_dir):
+        for name in files:
+            path = osp.abspath(osp.join(d, name))
+            if path not in keep:
+                os.remove(path)
+
+
+def _truncated_lidar_files(paths, num_cols):
+    """The raw .bin files whose size is not a whole number of points (read under
+    ``on_truncated``): the fallbacks of this output, whichever run read them."""
+    return sorted({p for p in paths if osp.getsize(p) % (4 * num_cols)})
 
 
 def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene_samples,
@@ -154,6 +163,13 @@ def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene
     summary['store']['frames'] = len(jobs)
     summary['store']['total_bytes'] = store_size(store_dir)
     summary['storage'] = _storage_figures(jobs, store_dir, index, frames, num_cols)
+    # the LiDAR files read with the on_truncated fallback (keyframes and store frames)
+    keyframe_bins = [osp.join(data_root, db.get('sample_data', tok)['filename'])
+                     for tok in by_token if tok in index]
+    truncated = _truncated_lidar_files([p for _, p, _ in jobs] + keyframe_bins, num_cols)
+    summary['fallbacks'] = dict(on_truncated=on_truncated,
+                                truncated_lidar_files=len(truncated),
+                                truncated_lidar_file_names=truncated)
     dump_atomic(summary, osp.join(work, 'summary.json'))
     publish_partial(work, out_dir)
     return summary

@@ -1,5 +1,7 @@
 """Fill the traversal store with the past frames an index refers to (resumable)."""
 import multiprocessing as mp
+import os
+import signal
 
 from tqdm import tqdm
 
@@ -13,6 +15,22 @@ def _encode_one(job):
     token, path, num_cols, lidar2global, store_dir, step, on_truncated = job
     points = load_lidar_bin(path, num_cols, on_truncated)
     return token, write_frame(store_dir, token, points, lidar2global, step)
+
+
+def _die_with_parent(parent: int) -> None:
+    """Pool initializer: the worker is killed when the process that started it dies
+    (Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``), so no worker goes on writing into the
+    store of a killed build. Elsewhere nothing is set (a worker then ends when it next
+    talks to its dead parent)."""
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(1, int(signal.SIGKILL), 0, 0, 0) != 0:        # PR_SET_PDEATHSIG
+            return
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:                # the parent died before prctl took effect
+        os._exit(1)
 
 
 def build_store(jobs, store_dir, num_cols, step=0.01, workers=1, on_truncated='pad',
@@ -39,7 +57,8 @@ def build_store(jobs, store_dir, num_cols, step=0.01, workers=1, on_truncated='p
                desc='traversal store')
     pool = None
     if workers > 1 and len(todo) > 1:
-        pool = mp.get_context('fork').Pool(workers)
+        pool = mp.get_context('fork').Pool(workers, initializer=_die_with_parent,
+                                           initargs=(os.getpid(), ))
         results = pool.imap_unordered(_encode_one, todo, chunksize=8)
     else:
         results = map(_encode_one, todo)

@@ -200,8 +200,8 @@ class FrameCache:
 
 
 def store_size(store_dir):
-    """Total bytes of the store files."""
+    """Total bytes of the files in the store folder (every file: what ``du`` counts)."""
     total = 0
     for d, _, files in os.walk(store_dir):
-        total += sum(osp.getsize(osp.join(d, f)) for f in files if f.endswith('.bin'))
+        total += sum(osp.getsize(osp.join(d, f)) for f in files)
     return total
