@@ -68,3 +68,67 @@ def test_the_checkpoint_loader_logs_its_name(tmp_path, monkeypatch):
     monkeypatch.setattr(checkpoint, 'print_log', lambda msg, **kw: logged.append(msg))
     checkpoint.CheckpointLoader.load_checkpoint(path)
     assert any('by local_trusted backend' in m for m in logged), logged
+
+
+def _synthtown_dataset_cfg(data_root, split='test', **knobs):
+    """The SynthTown AsyncDepth config's dataset of ``split``, knobs applied."""
+    import os.path as osp
+
+    from conftest import REPO
+    from mmengine.config import Config
+    from mmengine.registry import init_default_scope
+
+    from asyncdepth_plugin.engine import apply_knobs
+    init_default_scope('mmdet3d')
+    cfg = Config.fromfile(osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_r18-'
+                                   'scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'))
+    cfg.merge_from_dict(dict(data_root=data_root, **knobs))
+    return apply_knobs(cfg)[f'{split}_dataloader'].dataset
+
+
+def test_a_truncated_image_names_the_file(prepared_lyft, synthtown_lyft, tmp_path):
+    import os
+    import subprocess
+    raw = tmp_path / 'data' / 'synthtown-lyft'
+    raw.parent.mkdir()
+    subprocess.run(['cp', '-al', synthtown_lyft[0], str(raw)], check=True)
+    os.symlink(prepared_lyft[1], tmp_path / 'data' / 'lyft-resplit')
+    dataset = DATASETS.build(_synthtown_dataset_cfg(str(tmp_path / 'data') + '/'))
+    victim = dataset.get_data_info(0)['images']
+    victim = next(iter(victim.values()))['img_path']
+    data = open(victim, 'rb').read()
+    os.remove(victim)                               # a hard link: do not edit the original
+    open(victim, 'wb').write(data[:200])            # cut short
+    with pytest.raises(ValueError, match=rf'image {victim} cannot be decoded \(a truncated '
+                                         r'or corrupt file; sample 0 of \S+lyft_infos_test\.pkl'):
+        dataset[0]
+    assert dataset[1]['inputs']['img'].shape[0] == 3          # the others still load
+
+
+def test_an_info_file_without_samples_is_named(tmp_path):
+    ann = str(tmp_path / 'lyft_infos_train.pkl')
+    mmengine.dump(dict(metainfo=dict(classes=['car']), data_list=[]), ann)
+    for load_type in ('frame_based', 'mv_image_based'):
+        with pytest.raises(ValueError, match=rf'info file {ann} has no sample \(its data_list '
+                                             r'is empty\): make it again'):
+            DATASETS.build(dict(type='LyftResplitDataset', ann_file=ann, pipeline=[],
+                                load_type=load_type))
+
+
+@pytest.mark.parametrize('knob', ['past_noise', 'train_past_noise'])
+def test_a_negative_noise_seed_names_the_key_when_the_dataset_is_built(knob, lyft_data_root):
+    split = 'train' if knob.startswith('train') else 'test'
+    cfg = _synthtown_dataset_cfg(lyft_data_root, split,
+                                 **{knob: dict(sigma_t=0.5, sigma_r=1.0, seed=-1)})
+    with pytest.raises(ValueError, match=r'PastTraversalNoise seed must be None or an integer '
+                                         r'>= 0, got -1 \(the knobs past_noise\.seed / '
+                                         r'train_past_noise\.seed'):
+        DATASETS.build(cfg)
+
+
+def test_an_out_on_a_mount_point_is_refused_before_any_work():
+    from asyncdepth_plugin.utils.output_dir import check_out_dir
+    # /proc: a mount point on every Linux; the final rename could never replace it
+    with pytest.raises(FileExistsError, match=r"output '/proc' is a mount point: .*renamed "
+                                              r'to it last.*give a folder inside it'):
+        check_out_dir('/proc', overwrite=True)

@@ -90,7 +90,42 @@ class PastTraversalDataset(Det3DDataset):
             hint = (f'{partial} exists: tools/create_data.py was interrupted, run it again'
                     if osp.isdir(partial) else 'make it with tools/create_data.py')
             raise FileNotFoundError(f'info file {self.ann_file} not found; {hint}')
-        return super().load_data_list()
+        data_list = super().load_data_list()
+        if not data_list:
+            raise ValueError(f'info file {self.ann_file} has no sample (its data_list is '
+                             'empty): make it again with tools/create_data.py, or give '
+                             'another ann_file')
+        return data_list
+
+    def prepare_data(self, idx):
+        """The pipeline's output for sample ``idx``; when the pipeline fails on an image
+        that cannot be decoded (truncated or corrupt file), the error names the file."""
+        try:
+            return super().prepare_data(idx)
+        except Exception as e:
+            bad = self._undecodable_images(idx)
+            if not bad:
+                raise
+            raise ValueError(f'image {bad[0]} cannot be decoded (a truncated or corrupt '
+                             f'file; sample {int(idx)} of {self.ann_file}): replace the file, '
+                             f'or make the dataset again ({type(e).__name__}: {e})') from e
+
+    def _undecodable_images(self, idx):
+        """The image files of sample ``idx`` that are missing or do not decode."""
+        import mmcv
+        bad = []
+        for img in self.get_data_info(int(idx)).get('images', {}).values():
+            path = img.get('img_path')
+            if not path:
+                continue
+            try:
+                with open(path, 'rb') as f:
+                    ok = mmcv.imfrombytes(f.read()) is not None
+            except OSError:
+                ok = False
+            if not ok:
+                bad.append(path)
+        return bad
 
     def parse_data_info(self, info):
         """The sample(s) of one frame, with ``past_traversals`` and ``traversal_store``."""

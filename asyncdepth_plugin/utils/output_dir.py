@@ -25,13 +25,18 @@ def check_out_dir(out_dir: str, overwrite: bool = False) -> str:
     """Check ``out_dir`` before any work; returns its absolute path.
 
     Raises:
-        FileExistsError: if it is a file, or a non-empty folder without ``overwrite``.
+        FileExistsError: if it is a file, a mount point (the final rename cannot replace
+            it), or a non-empty folder without ``overwrite``.
         PermissionError: if its parent cannot be created or written.
     """
     out_dir = osp.abspath(out_dir)
     parent = osp.dirname(out_dir)
     if osp.exists(out_dir) and not osp.isdir(out_dir):
         raise FileExistsError(f'output {out_dir!r} exists and is not a folder')
+    if osp.ismount(out_dir):
+        raise FileExistsError(f'output {out_dir!r} is a mount point: the output is built in '
+                              f'{out_dir}.partial and renamed to it last, which cannot replace '
+                              f'a mount point; give a folder inside it (e.g. {out_dir}/NAME)')
     if osp.isdir(out_dir) and os.listdir(out_dir) and not overwrite:
         raise FileExistsError(f'output folder {out_dir!r} exists and is not empty; pass '
                               '--overwrite to replace it (it is replaced only once the new '
@@ -83,12 +88,17 @@ def publish_partial(work: str, out_dir: str) -> None:
     remove_temporaries(work)
     if osp.exists(osp.join(work, MANIFEST)):
         os.remove(osp.join(work, MANIFEST))
-    if osp.isdir(out_dir):
-        old = out_dir + '.old'
-        if osp.exists(old):
+    try:
+        if osp.isdir(out_dir):
+            old = out_dir + '.old'
+            if osp.exists(old):
+                shutil.rmtree(old)
+            os.rename(out_dir, old)
+            os.rename(work, out_dir)
             shutil.rmtree(old)
-        os.rename(out_dir, old)
-        os.rename(work, out_dir)
-        shutil.rmtree(old)
-    else:
-        os.rename(work, out_dir)
+        else:
+            os.rename(work, out_dir)
+    except OSError as e:
+        raise OSError(e.errno, f'cannot rename the finished output {work} to {out_dir} '
+                      f'({e.strerror}); the complete output is in {work}: move it where '
+                      'you want it') from e

@@ -7,6 +7,18 @@ replaced only with ``overwrite``): ``<dataset>_infos_{train,test}.pkl`` (mmdet3d
 sample_data tokens of its frames at the configured offsets), ``traversal_store/`` (each
 referenced past frame once, see :mod:`..traversals.store`) and ``summary.json``.
 
+``summary.json``: the fields that describe the output (the same after a resumed build as
+after an uninterrupted one): ``dataset``, ``splits``, ``offsets``, ``scene_drops``,
+``index_drops``, ``store.frames``, ``store.total_bytes`` (every file under
+``traversal_store/``), ``storage``, ``fallbacks`` (``on_truncated`` and the truncated LiDAR
+files the output refers to, read with that fallback). The fields that describe the run
+that wrote it: ``store.written``, ``store.skipped`` (verified frames of an interrupted run
+kept), ``store.bytes`` and ``store.points_dropped`` (of the frames this run wrote).
+
+Images are not decoded here (only their presence is checked); a training or test sample
+whose image does not decode raises an error naming the file
+(:meth:`..past_traversal_dataset.PastTraversalDataset.prepare_data`).
+
 Lyft re-split (the authors' ``lyft_data_split.py``, facts in docs/data_preparation.md):
 scenes whose CAM_FRONT is 1920 px wide dropped (optional); a scene is train if every
 keyframe's ego y >= cut, test if every y < cut, dropped otherwise; history from the same

@@ -145,6 +145,10 @@ class PastTraversalNoise(BaseTransform):
     def __init__(self, sigma_t: float = 0.0, sigma_r: float = 0.0, seed: Optional[int] = None):
         if sigma_t < 0 or sigma_r < 0:
             raise ValueError(f'sigmas must be >= 0, got sigma_t={sigma_t}, sigma_r={sigma_r}')
+        if seed is not None and (isinstance(seed, bool) or int(seed) != seed or seed < 0):
+            raise ValueError(f'PastTraversalNoise seed must be None or an integer >= 0, got '
+                             f'{seed!r} (the knobs past_noise.seed / train_past_noise.seed, '
+                             'e.g. --cfg-options past_noise.seed=0)')
         self.sigma_t, self.sigma_r, self.seed = float(sigma_t), float(sigma_r), seed
 
     def transform(self, results):
