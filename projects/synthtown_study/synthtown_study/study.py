@@ -32,7 +32,7 @@ from .figures import study_figures
 from .ablate import run_ablation
 from .evaluate import evaluate_model
 from asyncdepth_plugin.engine import apply_knobs, load_model
-from asyncdepth_plugin.engine import build_runner
+from asyncdepth_plugin.engine import build_runner, find_resumable_checkpoint
 
 __all__ = ['DETECTOR_CONFIGS', 'TRAIN_VARIANTS', 'run_study', 'study_paths']
 
@@ -116,8 +116,9 @@ def _train(name, cfg, paths, stages, settings):
     cfg = copy.deepcopy(cfg)
     cfg.work_dir = work
     cfg.val_dataloader = cfg.val_cfg = cfg.val_evaluator = None
-    cfg.resume = osp.isfile(osp.join(work, 'last_checkpoint'))
-    cfg.load_from = None
+    # the newest complete checkpoint (incomplete ones skipped with a warning)
+    cfg.load_from = find_resumable_checkpoint(work) if osp.isdir(work) else None
+    cfg.resume = cfg.load_from is not None
     print_log(f'study: training {name} ({"resuming" if cfg.resume else "from scratch"}) '
               f'in {work}', logger='current')
     runner = build_runner(cfg)
