@@ -24,7 +24,7 @@ one hidden behind another car, and the evaluation does not count those (nuScenes
 """
 import copy
 import os.path as osp
-from typing import Optional
+from typing import List, Optional, Union
 
 import numpy as np
 from mmdet3d.datasets import Det3DDataset
@@ -83,7 +83,7 @@ class PastTraversalDataset(Det3DDataset):
         return osp.join(osp.dirname(self.ann_file),
                         self.metainfo.get('store_dir', 'traversal_store'))
 
-    def load_data_list(self):
+    def load_data_list(self) -> List[dict]:
         """The info file's frames; a missing file names what to run."""
         if not osp.isfile(self.ann_file):
             partial = osp.dirname(self.ann_file) + '.partial'
@@ -97,7 +97,7 @@ class PastTraversalDataset(Det3DDataset):
                              'another ann_file')
         return data_list
 
-    def prepare_data(self, idx):
+    def prepare_data(self, idx: int) -> Optional[dict]:
         """The pipeline's output for sample ``idx``; when the pipeline fails on an image
         that cannot be decoded (truncated or corrupt file), the error names the file."""
         try:
@@ -110,7 +110,7 @@ class PastTraversalDataset(Det3DDataset):
                              f'file; sample {int(idx)} of {self.ann_file}): replace the file, '
                              f'or make the dataset again ({type(e).__name__}: {e})') from e
 
-    def _undecodable_images(self, idx):
+    def _undecodable_images(self, idx: int) -> List[str]:
         """The image files of sample ``idx`` that are missing or do not decode."""
         import mmcv
         bad = []
@@ -127,7 +127,7 @@ class PastTraversalDataset(Det3DDataset):
                 bad.append(path)
         return bad
 
-    def parse_data_info(self, info):
+    def parse_data_info(self, info: dict) -> Union[dict, List[dict]]:
         """The sample(s) of one frame, with ``past_traversals`` and ``traversal_store``."""
         info['traversal_store'] = self._store_dir()
         info.setdefault('past_traversals', [])
@@ -167,7 +167,7 @@ class PastTraversalDataset(Det3DDataset):
                                    self.min_lidar_pts)
         return [i for i, k in zip(instances, keep) if k]
 
-    def __getitem__(self, idx):
+    def __getitem__(self, idx: int) -> dict:
         """The sample after the pipeline. In training, an index from a
         ``ResumableSampler`` (a ``StreamIndex``) seeds the pipeline's random augmentation
         and the draw that replaces a sample the pipeline drops (``filter_empty_gt``: no
@@ -191,7 +191,7 @@ class PastTraversalDataset(Det3DDataset):
                            'drops samples without boxes, filter_empty_gt=True); check the '
                            'classes and the box filters, or set filter_empty_gt=False')
 
-    def get_data_info(self, idx):
+    def get_data_info(self, idx: int) -> dict:
         """The sample; in ``mv_image_based`` mode ``sample_idx`` is the frame's (mmengine
         would set the per-camera index), so a frame's cameras share it."""
         info = super().get_data_info(idx)
@@ -199,7 +199,7 @@ class PastTraversalDataset(Det3DDataset):
             info['sample_idx'] = info['frame_sample_idx']
         return info
 
-    def parse_ann_info(self, info):
+    def parse_ann_info(self, info: dict) -> dict:
         """Annotations; camera-frame boxes in ``mv_image_based`` mode. Instances of classes
         outside ``metainfo.classes`` (label -1) are dropped, as mmdet3d's own datasets do."""
         ann = super().parse_ann_info(info)

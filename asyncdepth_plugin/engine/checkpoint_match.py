@@ -23,6 +23,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 from mmdet3d.registry import HOOKS
 from mmengine.hooks import Hook
 from mmengine.model import is_model_wrapper
+from mmengine.runner import Runner
 
 __all__ = ['CheckpointMatchHook', 'CheckpointMismatchError', 'compare_state_dicts',
            'group_keys']
@@ -110,7 +111,7 @@ class CheckpointMatchHook(Hook):
     def __init__(self, allow_partial: Optional[bool] = None) -> None:
         self.allow_partial = allow_partial
 
-    def after_load_checkpoint(self, runner, checkpoint: dict) -> None:
+    def after_load_checkpoint(self, runner: Runner, checkpoint: dict) -> None:
         model = runner.model.module if is_model_wrapper(runner.model) else runner.model
         weights = checkpoint.get('state_dict', checkpoint)
         missing, unexpected, shapes = compare_state_dicts(model.state_dict(), weights)

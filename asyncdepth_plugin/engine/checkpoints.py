@@ -31,6 +31,7 @@ from mmengine.dist import is_main_process
 from mmengine.fileio.backends import LocalBackend
 from mmengine.hooks import CheckpointHook
 from mmengine.logging import print_log
+from mmengine.runner import Runner
 
 from ..utils import atomic_write
 
@@ -64,7 +65,7 @@ class AtomicCheckpointHook(CheckpointHook):
     old checkpoints deleted after that. For a non-local ``out_dir`` (a storage backend
     without renames) it behaves as mmengine's hook."""
 
-    def before_train(self, runner) -> None:
+    def before_train(self, runner: Runner) -> None:
         super().before_train(runner)
         if is_main_process() and isinstance(self.file_backend, LocalBackend):
             for path in glob.glob(osp.join(glob.escape(str(self.out_dir)), '.*.pth.*.tmp')):
@@ -72,7 +73,7 @@ class AtomicCheckpointHook(CheckpointHook):
                 runner.logger.warning(f'Removed {path}: a checkpoint whose write was '
                                       'interrupted (a killed run)')
 
-    def _save_checkpoint_with_step(self, runner, step, meta) -> None:
+    def _save_checkpoint_with_step(self, runner: Runner, step: int, meta: dict) -> None:
         if not isinstance(self.file_backend, LocalBackend):
             return super()._save_checkpoint_with_step(runner, step, meta)
         keep_before = list(getattr(self, 'keep_ckpt_ids', []))

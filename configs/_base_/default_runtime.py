@@ -1,8 +1,7 @@
-# mmdet3d's default runtime (hooks, logging, environment), the plugin imported, and the
-# runner that applies the AsyncDepth knobs after --cfg-options (engine/knobs.py).
+# mmdet3d's default runtime (hooks, logging, environment) with the plugin imported; the
+# stock mmengine Runner builds every config.
 _base_ = ['mmdet3d::_base_/default_runtime.py']
 custom_imports = dict(imports=['asyncdepth_plugin'], allow_failed_imports=False)
-runner_type = 'AsyncDepthRunner'
 # checkpoints written then renamed, old ones deleted after (engine/checkpoints.py); a
 # checkpoint of another model refused unless allow_partial_checkpoint (warm start: what
 # starts from random init is logged; engine/checkpoint_match.py)

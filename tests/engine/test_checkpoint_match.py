@@ -7,11 +7,12 @@ import re
 import pytest
 import torch
 from conftest import REPO
-from mmdet3d.registry import MODELS, RUNNERS
+from mmdet3d.registry import MODELS
 from mmengine.config import Config
 from mmengine.registry import init_default_scope
+from mmengine.runner import Runner
 
-from asyncdepth_plugin.engine import CheckpointMismatchError, launch
+from asyncdepth_plugin.engine import CheckpointMismatchError, launch, load_config
 from asyncdepth_plugin.engine.checkpoint_match import group_keys
 
 NAME = 'r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'
@@ -56,11 +57,11 @@ def test_testing_with_the_other_models_checkpoint_is_refused(checkpoints, lyft_d
 
 def test_a_warm_start_on_purpose_loads_and_logs_what_starts_random(checkpoints,
                                                                    lyft_data_root, tmp_path):
-    cfg = Config.fromfile(ASYNCDEPTH)
-    cfg.merge_from_dict(dict(data_root=lyft_data_root, allow_partial_checkpoint=True))
+    cfg = load_config(ASYNCDEPTH, dict(data_root=lyft_data_root,
+                                       allow_partial_checkpoint=True))
     cfg.work_dir = str(tmp_path)
     cfg.load_from = checkpoints['baseline']
-    runner = RUNNERS.build(cfg)
+    runner = Runner.from_cfg(cfg)
     baseline = torch.load(checkpoints['baseline'], weights_only=False)['state_dict']
     random_depth = runner.model.depth_featurizer.state_dict()
     runner.load_checkpoint(checkpoints['baseline'])

@@ -70,7 +70,7 @@ def _config(tmp_path, max_keep):
         train_dataloader = dict(batch_size=2, num_workers=0, dataset=dict(type='ToySet'),
                                 sampler=dict(type='ResumableSampler', shuffle=True),
                                 collate_fn=dict(type='default_collate'))
-        max_iters = 4
+        train_cfg = dict(max_iters=4, val_interval=4)
         val_cfg = None
         test_cfg = None
         default_hooks = dict(logger=dict(interval=1),

@@ -5,11 +5,11 @@ import os.path as osp
 
 import torch
 from conftest import REPO
-from mmdet3d.registry import HOOKS, RUNNERS
-from mmengine.config import Config
+from mmdet3d.registry import HOOKS
 from mmengine.hooks import Hook
+from mmengine.runner import Runner
 
-from asyncdepth_plugin.engine import ResumableSampler
+from asyncdepth_plugin.engine import ResumableSampler, load_config
 
 CONFIG = osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_r18-scratch_fpn_head-'
                   'gn_1xb4-3000it_synthtown-lyft-mono3d.py')
@@ -45,8 +45,7 @@ class _RecordBatches(Hook):
 
 
 def _train(work_dir, data_root, stop_at=None, resume=False):
-    cfg = Config.fromfile(CONFIG)
-    cfg.merge_from_dict(dict(
+    cfg = load_config(CONFIG, dict(
         data_root=data_root, max_iters=5,
         train_past_noise=dict(sigma_t=0.5, sigma_r=2.0, seed=None)))   # pose noise on too
     for name in ('val_dataloader', 'test_dataloader', 'val_evaluator', 'test_evaluator',
@@ -66,7 +65,7 @@ def _train(work_dir, data_root, stop_at=None, resume=False):
                for t in cfg.train_dataloader.dataset.pipeline)
     assert cfg.train_dataloader.dataset.get('filter_empty_gt', True)
     cfg.train_dataloader.update(batch_size=2, num_workers=1, persistent_workers=True)
-    runner = RUNNERS.build(cfg)
+    runner = Runner.from_cfg(cfg)
     try:
         runner.train()
     except _Killed:

@@ -79,7 +79,7 @@ class LoadPastTraversals(BaseTransform):
         idx = np.random.permutation(len(pool))[:k]
         return [pool[i] for i in idx]
 
-    def transform(self, results):
+    def transform(self, results: dict) -> dict:
         store = results['traversal_store']
         cur = np.asarray(results['lidar2global'], dtype=np.float64)
         global2cur = np.linalg.inv(cur)
@@ -130,7 +130,7 @@ class PastTraversalNoise(BaseTransform):
     along a random unit vector with length ~ N(0, sigma_t) and a yaw about the LiDAR z axis
     ~ N(0, sigma_r degrees). Usable at test time and as training augmentation; with both
     sigmas 0 it is the identity (the SynthTown pipelines keep it in place so that the
-    ``past_noise`` knob only sets its values).
+    ``past_noise`` shorthand only sets its values).
 
     Required / modified keys: ``past_points`` (list of (P_t, 3) arrays; replaced, not
     written into). Added key: ``past_noise`` dict(translation (3,), yaw (rad)).
@@ -151,7 +151,7 @@ class PastTraversalNoise(BaseTransform):
                              'e.g. --cfg-options past_noise.seed=0)')
         self.sigma_t, self.sigma_r, self.seed = float(sigma_t), float(sigma_r), seed
 
-    def transform(self, results):
+    def transform(self, results: dict) -> dict:
         if self.sigma_t == 0 and self.sigma_r == 0:
             results['past_noise'] = dict(translation=np.zeros(3), yaw=0.0)
             return results

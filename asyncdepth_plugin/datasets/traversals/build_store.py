@@ -2,7 +2,9 @@
 import multiprocessing as mp
 import os
 import signal
+from typing import Sequence, Tuple
 
+import numpy as np
 from tqdm import tqdm
 
 from ..lidar_io import load_lidar_bin
@@ -33,8 +35,9 @@ def _die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-def build_store(jobs, store_dir, num_cols, step=0.01, workers=1, on_truncated='pad',
-                progress=True):
+def build_store(jobs: Sequence[Tuple[str, str, np.ndarray]], store_dir: str, num_cols: int,
+                step: float = 0.01, workers: int = 1, on_truncated: str = 'pad',
+                progress: bool = True) -> dict:
     """Encode past frames into ``store_dir``; complete, verified files are skipped.
 
     Args:

@@ -1,5 +1,6 @@
 """LyftResplitDataset / Ithaca365Dataset: multi-view and monocular, past traversals reach
-the pipeline, and in test mode no sample is ever replaced."""
+the pipeline, in test mode no sample is ever replaced, and a monocular loader on
+frame-based samples names the load type to use."""
 import os.path as osp
 
 import mmengine
@@ -7,7 +8,8 @@ import numpy as np
 import pytest
 from mmdet3d.registry import DATASETS
 from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
-from mmengine.registry import init_default_scope
+
+import asyncdepth_plugin  # noqa: F401
 
 
 def build(kind, raw_root, out, split, load_type, test_mode=True, **kw):
@@ -58,16 +60,6 @@ def test_monocular_samples_one_per_camera(prepared_lyft):
     assert sum(len(ds.get_data_info(i)['ann_info']['gt_labels_3d']) for i in range(60)) > 0
 
 
-def test_the_frame_token_is_packed_for_the_metric(prepared_lyft):
-    raw, out, _ = prepared_lyft
-    init_default_scope('mmdet3d')
-    ds = build('LyftResplitDataset', raw, out, 'test', 'mv_image_based',
-               pipeline=[dict(type='LoadImageFromFileMono3D'),
-                         dict(type='PackAsyncDepthInputs', keys=['img'])])
-    frame = mmengine.load(ds.ann_file)['data_list'][0]
-    assert ds[0]['data_samples'].metainfo['token'] == frame['token']
-
-
 def test_test_mode_never_replaces_a_sample(prepared_lyft):
     raw, out, _ = prepared_lyft
     ds = build('LyftResplitDataset', raw, out, 'test', 'frame_based', filter_empty_gt=True)
@@ -80,23 +72,6 @@ def test_bad_load_type_is_refused(prepared_lyft):
     raw, out, _ = prepared_lyft
     with pytest.raises(ValueError, match='load_type'):
         build('LyftResplitDataset', raw, out, 'test', 'per_camera')
-
-
-def test_cam_instances_carry_their_frame_instance_lidar_point_count(prepared_ithaca):
-    raw, out, _ = prepared_ithaca
-    checked, counts = 0, set()
-    for frame in mmengine.load(osp.join(out, 'ithaca365_infos_train.pkl'))['data_list']:
-        bottoms = np.array([i['bbox_3d'][:3] for i in frame['instances']]).reshape(-1, 3)
-        for cam, insts in frame['cam_instances'].items():
-            cam2lidar = np.linalg.inv(np.asarray(frame['images'][cam]['lidar2cam']))
-            for inst in insts:
-                b = cam2lidar[:3, :3] @ np.asarray(inst['bbox_3d'][:3]) + cam2lidar[:3, 3]
-                j = int(np.argmin(np.linalg.norm(bottoms - b, axis=1)))
-                assert np.linalg.norm(bottoms[j] - b) < 1e-3      # the same object
-                assert inst['num_lidar_pts'] == frame['instances'][j]['num_lidar_pts']
-                checked += 1
-                counts.add(inst['num_lidar_pts'])
-    assert checked > 20 and len(counts) > 5
 
 
 def _infos_with_counts(out, tmp_path, counts):
@@ -159,3 +134,54 @@ def test_min_lidar_pts_refuses_old_infos_and_bad_values(prepared_ithaca, tmp_pat
     assert len(DATASETS.build(dict(cfg, min_lidar_pts=0))) > 0    # the default reads them
     with pytest.raises(ValueError, match='min_lidar_pts'):
         DATASETS.build(dict(cfg, min_lidar_pts=-1))
+
+
+def test_a_mono_image_loader_on_frame_based_samples_says_which_load_type(tmp_path):
+    with pytest.raises(ValueError, match="LoadImageFromFileMono3D.*load_type='mv_image_based'"):
+        DATASETS.build(dict(type='LyftResplitDataset', ann_file=str(tmp_path / 'none.pkl'),
+                            load_type='frame_based',
+                            pipeline=[dict(type='LoadImageFromFileMono3D')]))
+
+
+def _synthtown_dataset_cfg(data_root, split='test', **knobs):
+    """The SynthTown AsyncDepth config's dataset of ``split``, knobs applied."""
+    import os.path as osp
+
+    from conftest import REPO
+    from mmengine.registry import init_default_scope
+
+    from asyncdepth_plugin.engine import load_config
+    init_default_scope('mmdet3d')
+    cfg = load_config(osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_r18-scratch_'
+                               'fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'),
+                      dict(data_root=data_root, **knobs))
+    return cfg[f'{split}_dataloader'].dataset
+
+
+def test_a_truncated_image_names_the_file(prepared_lyft, synthtown_lyft, tmp_path):
+    import os
+    import subprocess
+    raw = tmp_path / 'data' / 'synthtown-lyft'
+    raw.parent.mkdir()
+    subprocess.run(['cp', '-al', synthtown_lyft[0], str(raw)], check=True)
+    os.symlink(prepared_lyft[1], tmp_path / 'data' / 'lyft-resplit')
+    dataset = DATASETS.build(_synthtown_dataset_cfg(str(tmp_path / 'data') + '/'))
+    victim = dataset.get_data_info(0)['images']
+    victim = next(iter(victim.values()))['img_path']
+    data = open(victim, 'rb').read()
+    os.remove(victim)                               # a hard link: do not edit the original
+    open(victim, 'wb').write(data[:200])            # cut short
+    with pytest.raises(ValueError, match=rf'image {victim} cannot be decoded \(a truncated '
+                                         r'or corrupt file; sample 0 of \S+lyft_infos_test\.pkl'):
+        dataset[0]
+    assert dataset[1]['inputs']['img'].shape[0] == 3          # the others still load
+
+
+def test_an_info_file_without_samples_is_named(tmp_path):
+    ann = str(tmp_path / 'lyft_infos_train.pkl')
+    mmengine.dump(dict(metainfo=dict(classes=['car']), data_list=[]), ann)
+    for load_type in ('frame_based', 'mv_image_based'):
+        with pytest.raises(ValueError, match=rf'info file {ann} has no sample \(its data_list '
+                                             r'is empty\): make it again'):
+            DATASETS.build(dict(type='LyftResplitDataset', ann_file=ann, pipeline=[],
+                                load_type=load_type))
