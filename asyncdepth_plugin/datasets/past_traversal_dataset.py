@@ -10,7 +10,11 @@ path of the traversal store, so a transform (LoadPastTraversals) can load the po
   the frame's (the metric merges a frame's cameras by it), ``cam_name`` names the camera.
 
 In test mode a sample is never replaced by another one (mmengine's BaseDataset raises
-instead of refetching; ``filter_empty_gt`` only acts in training).
+instead of refetching; ``filter_empty_gt`` only acts in training). In training, with the
+``ResumableSampler`` of the configs, a sample's random augmentation and the replacement of
+a sample without boxes are drawn from its place in the sampler's stream (seed, epoch,
+position), so a resumed run trains on exactly the samples of the uninterrupted one
+(:mod:`..utils.sample_rng`).
 
 ``min_lidar_pts`` drops training targets that the keyframe's LiDAR scan has fewer points
 in (mmdet3d's ``use_valid_flag`` idea, for both load types): LiDAR-labelled datasets seldom
@@ -28,6 +32,7 @@ from mmdet3d.registry import DATASETS
 from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
 
 from ..structures import enough_lidar_points
+from ..utils.sample_rng import replacement_rng, sample_rngs, stream_key
 
 __all__ = ['PastTraversalDataset', 'LyftResplitDataset', 'Ithaca365Dataset']
 
@@ -85,7 +90,42 @@ class PastTraversalDataset(Det3DDataset):
             hint = (f'{partial} exists: tools/create_data.py was interrupted, run it again'
                     if osp.isdir(partial) else 'make it with tools/create_data.py')
             raise FileNotFoundError(f'info file {self.ann_file} not found; {hint}')
-        return super().load_data_list()
+        data_list = super().load_data_list()
+        if not data_list:
+            raise ValueError(f'info file {self.ann_file} has no sample (its data_list is '
+                             'empty): make it again with tools/create_data.py, or give '
+                             'another ann_file')
+        return data_list
+
+    def prepare_data(self, idx: int) -> Optional[dict]:
+        """The pipeline's output for sample ``idx``; when the pipeline fails on an image
+        that cannot be decoded (truncated or corrupt file), the error names the file."""
+        try:
+            return super().prepare_data(idx)
+        except Exception as e:
+            bad = self._undecodable_images(idx)
+            if not bad:
+                raise
+            raise ValueError(f'image {bad[0]} cannot be decoded (a truncated or corrupt '
+                             f'file; sample {int(idx)} of {self.ann_file}): replace the file, '
+                             f'or make the dataset again ({type(e).__name__}: {e})') from e
+
+    def _undecodable_images(self, idx: int) -> List[str]:
+        """The image files of sample ``idx`` that are missing or do not decode."""
+        import mmcv
+        bad = []
+        for img in self.get_data_info(int(idx)).get('images', {}).values():
+            path = img.get('img_path')
+            if not path:
+                continue
+            try:
+                with open(path, 'rb') as f:
+                    ok = mmcv.imfrombytes(f.read()) is not None
+            except OSError:
+                ok = False
+            if not ok:
+                bad.append(path)
+        return bad
 
     def parse_data_info(self, info: dict) -> Union[dict, List[dict]]:
         """The sample(s) of one frame, with ``past_traversals`` and ``traversal_store``."""
@@ -126,6 +166,30 @@ class PastTraversalDataset(Det3DDataset):
         keep = enough_lidar_points([i['num_lidar_pts'] for i in instances],
                                    self.min_lidar_pts)
         return [i for i, k in zip(instances, keep) if k]
+
+    def __getitem__(self, idx: int) -> dict:
+        """The sample after the pipeline. In training, an index from a
+        ``ResumableSampler`` (a ``StreamIndex``) seeds the pipeline's random augmentation
+        and the draw that replaces a sample the pipeline drops (``filter_empty_gt``: no
+        box), so a resumed run gets the samples of the uninterrupted one
+        (:mod:`...utils.sample_rng`). Other indices: mmengine's behaviour."""
+        key = stream_key(idx)
+        if key is None or self.test_mode:
+            return super().__getitem__(idx if key is None else int(idx))
+        if not self._fully_initialized:
+            self.full_init()
+        first = idx = int(idx)
+        draw = replacement_rng(key)
+        for attempt in range(self.max_refetch + 1):
+            with sample_rngs(key, attempt):
+                data = self.prepare_data(idx)
+            if data is not None:
+                return data
+            idx = int(draw.integers(len(self)))
+        raise RuntimeError(f'{self.ann_file}: no training sample with boxes after '
+                           f'{self.max_refetch + 1} draws from sample {first} (the pipeline '
+                           'drops samples without boxes, filter_empty_gt=True); check the '
+                           'classes and the box filters, or set filter_empty_gt=False')
 
     def get_data_info(self, idx: int) -> dict:
         """The sample; in ``mv_image_based`` mode ``sample_idx`` is the frame's (mmengine

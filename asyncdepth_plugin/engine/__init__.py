@@ -1,3 +1,5 @@
+from .checkpoint_match import CheckpointMatchHook, CheckpointMismatchError
+from .checkpoints import AtomicCheckpointHook, checkpoint_problem, find_resumable_checkpoint
 from .launch import (
                      build_runner,
                      load_config,
@@ -23,4 +25,6 @@ __all__ = ['build_runner', 'load_config', 'parse_train_args', 'parse_test_args',
            'test_main', 'SHORTHANDS', 'apply_shorthands', 'expand_shorthands',
            'split_shorthands', 'check_option_keys', 'find_transforms', 'iter_pipelines',
            'ResumableSampler', 'ResumableIterBasedTrainLoop', 'load_model', 'default_device',
-           'RequirePretrainedHook', 'pretrained_problem']
+           'RequirePretrainedHook', 'pretrained_problem',
+           'AtomicCheckpointHook', 'checkpoint_problem', 'find_resumable_checkpoint',
+           'CheckpointMatchHook', 'CheckpointMismatchError']

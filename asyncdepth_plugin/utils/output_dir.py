@@ -9,26 +9,34 @@ of ``OUT`` never sees a half-built output, and an ``OUT`` that is replaced
 import json
 import os
 import os.path as osp
+import re
 import shutil
+from typing import List
 
 from .atomic_io import atomic_write
 
-__all__ = ['check_out_dir', 'begin_partial', 'publish_partial']
+__all__ = ['check_out_dir', 'begin_partial', 'publish_partial', 'remove_temporaries']
 
 MANIFEST = '.manifest.json'
+_TEMPORARY = re.compile(r'^\..+\.tmp$')
 
 
 def check_out_dir(out_dir: str, overwrite: bool = False) -> str:
     """Check ``out_dir`` before any work; returns its absolute path.
 
     Raises:
-        FileExistsError: if it is a file, or a non-empty folder without ``overwrite``.
+        FileExistsError: if it is a file, a mount point (the final rename cannot replace
+            it), or a non-empty folder without ``overwrite``.
         PermissionError: if its parent cannot be created or written.
     """
     out_dir = osp.abspath(out_dir)
     parent = osp.dirname(out_dir)
     if osp.exists(out_dir) and not osp.isdir(out_dir):
         raise FileExistsError(f'output {out_dir!r} exists and is not a folder')
+    if osp.ismount(out_dir):
+        raise FileExistsError(f'output {out_dir!r} is a mount point: the output is built in '
+                              f'{out_dir}.partial and renamed to it last, which cannot replace '
+                              f'a mount point; give a folder inside it (e.g. {out_dir}/NAME)')
     if osp.isdir(out_dir) and os.listdir(out_dir) and not overwrite:
         raise FileExistsError(f'output folder {out_dir!r} exists and is not empty; pass '
                               '--overwrite to replace it (it is replaced only once the new '
@@ -62,16 +70,35 @@ def begin_partial(out_dir: str, manifest: dict) -> str:
     return work
 
 
+def remove_temporaries(folder: str) -> List[str]:
+    """Delete the temporaries of :func:`atomic_write` (``.NAME.XXXX.tmp``) under
+    ``folder``, left by writes a kill interrupted; returns their paths."""
+    removed = []
+    for d, _, files in os.walk(folder):
+        for name in files:
+            if _TEMPORARY.match(name):
+                os.remove(osp.join(d, name))
+                removed.append(osp.join(d, name))
+    return removed
+
+
 def publish_partial(work: str, out_dir: str) -> None:
-    """Rename the finished ``work`` folder to ``out_dir`` (replacing an old one whole)."""
+    """Rename the finished ``work`` folder to ``out_dir`` (replacing an old one whole),
+    after deleting the temporaries of interrupted writes and the manifest."""
+    remove_temporaries(work)
     if osp.exists(osp.join(work, MANIFEST)):
         os.remove(osp.join(work, MANIFEST))
-    if osp.isdir(out_dir):
-        old = out_dir + '.old'
-        if osp.exists(old):
+    try:
+        if osp.isdir(out_dir):
+            old = out_dir + '.old'
+            if osp.exists(old):
+                shutil.rmtree(old)
+            os.rename(out_dir, old)
+            os.rename(work, out_dir)
             shutil.rmtree(old)
-        os.rename(out_dir, old)
-        os.rename(work, out_dir)
-        shutil.rmtree(old)
-    else:
-        os.rename(work, out_dir)
+        else:
+            os.rename(work, out_dir)
+    except OSError as e:
+        raise OSError(e.errno, f'cannot rename the finished output {work} to {out_dir} '
+                      f'({e.strerror}); the complete output is in {work}: move it where '
+                      'you want it') from e

@@ -141,3 +141,47 @@ def test_a_mono_image_loader_on_frame_based_samples_says_which_load_type(tmp_pat
         DATASETS.build(dict(type='LyftResplitDataset', ann_file=str(tmp_path / 'none.pkl'),
                             load_type='frame_based',
                             pipeline=[dict(type='LoadImageFromFileMono3D')]))
+
+
+def _synthtown_dataset_cfg(data_root, split='test', **knobs):
+    """The SynthTown AsyncDepth config's dataset of ``split``, knobs applied."""
+    import os.path as osp
+
+    from conftest import REPO
+    from mmengine.registry import init_default_scope
+
+    from asyncdepth_plugin.engine import load_config
+    init_default_scope('mmdet3d')
+    cfg = load_config(osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_r18-scratch_'
+                               'fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'),
+                      dict(data_root=data_root, **knobs))
+    return cfg[f'{split}_dataloader'].dataset
+
+
+def test_a_truncated_image_names_the_file(prepared_lyft, synthtown_lyft, tmp_path):
+    import os
+    import subprocess
+    raw = tmp_path / 'data' / 'synthtown-lyft'
+    raw.parent.mkdir()
+    subprocess.run(['cp', '-al', synthtown_lyft[0], str(raw)], check=True)
+    os.symlink(prepared_lyft[1], tmp_path / 'data' / 'lyft-resplit')
+    dataset = DATASETS.build(_synthtown_dataset_cfg(str(tmp_path / 'data') + '/'))
+    victim = dataset.get_data_info(0)['images']
+    victim = next(iter(victim.values()))['img_path']
+    data = open(victim, 'rb').read()
+    os.remove(victim)                               # a hard link: do not edit the original
+    open(victim, 'wb').write(data[:200])            # cut short
+    with pytest.raises(ValueError, match=rf'image {victim} cannot be decoded \(a truncated '
+                                         r'or corrupt file; sample 0 of \S+lyft_infos_test\.pkl'):
+        dataset[0]
+    assert dataset[1]['inputs']['img'].shape[0] == 3          # the others still load
+
+
+def test_an_info_file_without_samples_is_named(tmp_path):
+    ann = str(tmp_path / 'lyft_infos_train.pkl')
+    mmengine.dump(dict(metainfo=dict(classes=['car']), data_list=[]), ann)
+    for load_type in ('frame_based', 'mv_image_based'):
+        with pytest.raises(ValueError, match=rf'info file {ann} has no sample \(its data_list '
+                                             r'is empty\): make it again'):
+            DATASETS.build(dict(type='LyftResplitDataset', ann_file=ann, pipeline=[],
+                                load_type=load_type))

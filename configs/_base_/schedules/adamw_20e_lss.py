@@ -35,7 +35,7 @@ param_scheduler = [
     dict(type='CosineAnnealingMomentum', eta_min_ratio=1.0, begin=peak_epoch,
          end=max_epochs, T_max=max_epochs - peak_epoch, **cycle)]
 default_hooks = dict(logger=dict(type='LoggerHook', interval=50),
-                     checkpoint=dict(type='CheckpointHook', interval=1, max_keep_ckpts=3),
+                     checkpoint=dict(type='AtomicCheckpointHook', interval=1, max_keep_ckpts=3),
                      visualization=dict(type='Det3DVisualizationHook', draw=False))
 log_processor = dict(window_size=50, by_epoch=True)
 auto_scale_lr = dict(enable=False, base_batch_size=8)

@@ -24,7 +24,12 @@ from typing import Dict, Optional, Sequence
 from mmengine.logging import print_log
 
 from asyncdepth_plugin.datasets.converters import create_ithaca365, create_lyft
-from asyncdepth_plugin.engine import build_runner, load_config, load_model
+from asyncdepth_plugin.engine import (
+    build_runner,
+    find_resumable_checkpoint,
+    load_config,
+    load_model,
+)
 from asyncdepth_plugin.synthetic import generate_dataset, get_preset
 from asyncdepth_plugin.utils import atomic_write, dump_atomic
 
@@ -114,8 +119,9 @@ def _train(name, cfg, paths, stages, settings):
     cfg = copy.deepcopy(cfg)
     cfg.work_dir = work
     cfg.val_dataloader = cfg.val_cfg = cfg.val_evaluator = None
-    cfg.resume = osp.isfile(osp.join(work, 'last_checkpoint'))
-    cfg.load_from = None
+    # the newest complete checkpoint (incomplete ones skipped with a warning)
+    cfg.load_from = find_resumable_checkpoint(work) if osp.isdir(work) else None
+    cfg.resume = cfg.load_from is not None
     print_log(f'study: training {name} ({"resuming" if cfg.resume else "from scratch"}) '
               f'in {work}', logger='current')
     runner = build_runner(cfg)

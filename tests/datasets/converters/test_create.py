@@ -17,6 +17,7 @@ from mmengine.registry import init_default_scope
 
 from asyncdepth_plugin.datasets import Ithaca365Tables, load_lidar_bin
 from asyncdepth_plugin.datasets.converters import create_lyft, sensor_poses
+from asyncdepth_plugin.datasets.lidar_io import TruncatedLidarFileWarning
 from asyncdepth_plugin.datasets.traversals.store import read_frame
 
 
@@ -263,3 +264,58 @@ def test_ithaca_dates_sort_in_time_order():
         '11-29-2021', '12-19-2021', '12-19-2021b', '01-17-2022', '02-03-2022c', 'x']
     assert sorted(['2022-01-17', '2021-12-19'], key=scene_date_key) == ['2021-12-19',
                                                                        '2022-01-17']
+
+
+def _all_files(root):
+    return {osp.relpath(osp.join(d, f), root): osp.getsize(osp.join(d, f))
+            for d, _, files in os.walk(root) for f in files}
+
+
+def test_orphan_temporaries_of_a_kill_are_not_published(synthtown_lyft, prepared_lyft,
+                                                        tmp_path, monkeypatch):
+    """A kill -9 leaves the dot-file temporaries of the writes it interrupted (a store frame,
+    an info file) in OUT.partial: the rerun deletes them before publishing, and the
+    summary's byte count is what is on disk."""
+    from asyncdepth_plugin.datasets.converters import create as create_mod
+    root, clean = synthtown_lyft[0], prepared_lyft[1]
+    out = str(tmp_path / 'out')
+    real = create_mod.build_store
+
+    def killed(jobs, store_dir, *args, **kwargs):
+        real(jobs[:5], store_dir, *args, **kwargs)
+        raise KeyboardInterrupt
+    monkeypatch.setattr(create_mod, 'build_store', killed)
+    with pytest.raises(KeyboardInterrupt):
+        create_lyft(root, out, progress=False)
+    work = out + '.partial'
+    store_tmp = glob.glob(osp.join(work, 'traversal_store', '*', '*.bin'))[0]
+    orphans = [osp.join(osp.dirname(store_tmp), '.' + osp.basename(store_tmp) + '.zpl8p5ty.tmp'),
+               osp.join(work, '.lyft_infos_train.pkl.k2j4x9.tmp')]
+    for path in orphans:
+        with open(path, 'wb') as f:
+            f.write(b'\0' * 8192)
+    monkeypatch.setattr(create_mod, 'build_store', real)
+    summary = create_lyft(root, out, progress=False)
+    files = _all_files(out)
+    assert not [p for p in files if osp.basename(p).startswith('.')], files
+    assert sorted(files) == sorted(_all_files(clean))
+    store = {p: n for p, n in files.items() if p.startswith('traversal_store' + os.sep)}
+    assert summary['store']['total_bytes'] == sum(store.values())
+
+
+def test_truncated_lidar_files_read_with_the_fallback_are_counted(synthtown_lyft, tmp_path):
+    copy = tmp_path / 'lyft'
+    subprocess.run(['cp', '-al', synthtown_lyft[0], str(copy)], check=True)
+    victim = sorted(glob.glob(str(copy / 'v1.01-train' / 'lidar' / '*.bin')))[3]
+    data = open(victim, 'rb').read()
+    os.remove(victim)                               # a hard link: do not edit the original
+    with open(victim, 'wb') as f:
+        f.write(data[:-8])                          # 2 floats short of a whole point
+    with pytest.warns(TruncatedLidarFileWarning):
+        summary = create_lyft(str(copy), str(tmp_path / 'out'), progress=False)
+    assert summary['fallbacks']['on_truncated'] == 'pad'
+    names = summary['fallbacks']['truncated_lidar_file_names']
+    assert summary['fallbacks']['truncated_lidar_files'] == len(names)
+    assert names == [victim]
+    assert json.load(open(tmp_path / 'out' / 'summary.json'))['fallbacks'] == \
+        summary['fallbacks']

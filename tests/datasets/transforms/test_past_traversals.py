@@ -110,3 +110,29 @@ def test_a_missing_store_frame_names_the_sample(tmp_path):
     with pytest.raises(StoreError, match=r'sample 3 \(frame-3, CAM_FRONT\), past traversal '
                                          r'of scene drive-2: past frame ab0+ is not in'):
         load(results)
+
+
+def _synthtown_dataset_cfg(data_root, split='test', **knobs):
+    """The SynthTown AsyncDepth config's dataset of ``split``, knobs applied."""
+    import os.path as osp
+
+    from conftest import REPO
+    from mmengine.registry import init_default_scope
+
+    from asyncdepth_plugin.engine import load_config
+    init_default_scope('mmdet3d')
+    cfg = load_config(osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_r18-scratch_'
+                               'fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'),
+                      dict(data_root=data_root, **knobs))
+    return cfg[f'{split}_dataloader'].dataset
+
+
+@pytest.mark.parametrize('knob', ['past_noise', 'train_past_noise'])
+def test_a_negative_noise_seed_names_the_key_when_the_dataset_is_built(knob, lyft_data_root):
+    split = 'train' if knob.startswith('train') else 'test'
+    cfg = _synthtown_dataset_cfg(lyft_data_root, split,
+                                 **{knob: dict(sigma_t=0.5, sigma_r=1.0, seed=-1)})
+    with pytest.raises(ValueError, match=r'PastTraversalNoise seed must be None or an integer '
+                                         r'>= 0, got -1 \(the knobs past_noise\.seed / '
+                                         r'train_past_noise\.seed'):
+        DATASETS.build(cfg)
