@@ -136,3 +136,16 @@ def check_token_chain(rows, first=None, last=None):
         assert a['next'] == b['token'] and b['prev'] == a['token']
     if first is not None:
         assert rows[0]['token'] == first and rows[-1]['token'] == last
+
+
+def synthtown_dataset_cfg(data_root, split='test', **shorthands):
+    """The SynthTown (Lyft layout) FCOS3D + AsyncDepth config's dataset of ``split``, as
+    the tools load it with ``shorthands``."""
+    from mmengine.registry import init_default_scope
+
+    from asyncdepth_plugin.engine import load_config
+    init_default_scope('mmdet3d')
+    cfg = load_config(osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_r18-scratch_'
+                               'fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'),
+                      dict(data_root=data_root, **shorthands))
+    return cfg[f'{split}_dataloader'].dataset

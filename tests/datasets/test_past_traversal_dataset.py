@@ -6,6 +6,7 @@ import os.path as osp
 import mmengine
 import numpy as np
 import pytest
+from conftest import synthtown_dataset_cfg
 from mmdet3d.registry import DATASETS
 from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
 
@@ -143,20 +144,6 @@ def test_a_mono_image_loader_on_frame_based_samples_says_which_load_type(tmp_pat
                             pipeline=[dict(type='LoadImageFromFileMono3D')]))
 
 
-def _synthtown_dataset_cfg(data_root, split='test', **knobs):
-    """The SynthTown AsyncDepth config's dataset of ``split``, knobs applied."""
-    import os.path as osp
-
-    from conftest import REPO
-    from mmengine.registry import init_default_scope
-
-    from asyncdepth_plugin.engine import load_config
-    init_default_scope('mmdet3d')
-    cfg = load_config(osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_r18-scratch_'
-                               'fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'),
-                      dict(data_root=data_root, **knobs))
-    return cfg[f'{split}_dataloader'].dataset
-
 
 def test_a_truncated_image_names_the_file(prepared_lyft, synthtown_lyft, tmp_path):
     import os
@@ -165,7 +152,7 @@ def test_a_truncated_image_names_the_file(prepared_lyft, synthtown_lyft, tmp_pat
     raw.parent.mkdir()
     subprocess.run(['cp', '-al', synthtown_lyft[0], str(raw)], check=True)
     os.symlink(prepared_lyft[1], tmp_path / 'data' / 'lyft-resplit')
-    dataset = DATASETS.build(_synthtown_dataset_cfg(str(tmp_path / 'data') + '/'))
+    dataset = DATASETS.build(synthtown_dataset_cfg(str(tmp_path / 'data') + '/'))
     victim = dataset.get_data_info(0)['images']
     victim = next(iter(victim.values()))['img_path']
     data = open(victim, 'rb').read()

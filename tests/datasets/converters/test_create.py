@@ -102,11 +102,9 @@ def _store_files(out):
                                                                   '*', '*')))
 
 
-def test_output_is_complete_or_absent_and_a_rerun_resumes(synthtown_lyft, prepared_lyft,
-                                                          tmp_path, monkeypatch):
-    from asyncdepth_plugin.datasets.converters import create as create_mod
-    root, clean = synthtown_lyft[0], prepared_lyft[1]
-    out = str(tmp_path / 'out')
+def _interrupt_store_build(create_mod, root, out, monkeypatch):
+    """create_lyft interrupted after the first five store jobs; returns the real
+    ``build_store`` (for the rerun)."""
     real = create_mod.build_store
 
     def killed(jobs, store_dir, *args, **kwargs):
@@ -115,6 +113,15 @@ def test_output_is_complete_or_absent_and_a_rerun_resumes(synthtown_lyft, prepar
     monkeypatch.setattr(create_mod, 'build_store', killed)
     with pytest.raises(KeyboardInterrupt):
         create_lyft(root, out, progress=False)
+    return real
+
+
+def test_output_is_complete_or_absent_and_a_rerun_resumes(synthtown_lyft, prepared_lyft,
+                                                          tmp_path, monkeypatch):
+    from asyncdepth_plugin.datasets.converters import create as create_mod
+    root, clean = synthtown_lyft[0], prepared_lyft[1]
+    out = str(tmp_path / 'out')
+    real = _interrupt_store_build(create_mod, root, out, monkeypatch)
     # nothing at OUT: training cannot start on half a store, and says why
     assert not osp.exists(out) and osp.isdir(out + '.partial')
     with pytest.raises(FileNotFoundError, match=r'out\.partial exists.*interrupted'):
@@ -279,14 +286,7 @@ def test_orphan_temporaries_of_a_kill_are_not_published(synthtown_lyft, prepared
     from asyncdepth_plugin.datasets.converters import create as create_mod
     root, clean = synthtown_lyft[0], prepared_lyft[1]
     out = str(tmp_path / 'out')
-    real = create_mod.build_store
-
-    def killed(jobs, store_dir, *args, **kwargs):
-        real(jobs[:5], store_dir, *args, **kwargs)
-        raise KeyboardInterrupt
-    monkeypatch.setattr(create_mod, 'build_store', killed)
-    with pytest.raises(KeyboardInterrupt):
-        create_lyft(root, out, progress=False)
+    real = _interrupt_store_build(create_mod, root, out, monkeypatch)
     work = out + '.partial'
     store_tmp = glob.glob(osp.join(work, 'traversal_store', '*', '*.bin'))[0]
     orphans = [osp.join(osp.dirname(store_tmp), '.' + osp.basename(store_tmp) + '.zpl8p5ty.tmp'),

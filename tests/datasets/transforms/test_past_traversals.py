@@ -4,6 +4,7 @@ import os.path as osp
 
 import numpy as np
 import pytest
+from conftest import synthtown_dataset_cfg
 from mmdet3d.registry import DATASETS, TRANSFORMS
 
 from asyncdepth_plugin.datasets.traversals.store import StoreError, read_frame
@@ -112,25 +113,11 @@ def test_a_missing_store_frame_names_the_sample(tmp_path):
         load(results)
 
 
-def _synthtown_dataset_cfg(data_root, split='test', **knobs):
-    """The SynthTown AsyncDepth config's dataset of ``split``, knobs applied."""
-    import os.path as osp
-
-    from conftest import REPO
-    from mmengine.registry import init_default_scope
-
-    from asyncdepth_plugin.engine import load_config
-    init_default_scope('mmdet3d')
-    cfg = load_config(osp.join(REPO, 'configs', 'asyncdepth', 'fcos3d-asyncdepth_r18-scratch_'
-                               'fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'),
-                      dict(data_root=data_root, **knobs))
-    return cfg[f'{split}_dataloader'].dataset
-
 
 @pytest.mark.parametrize('knob', ['past_noise', 'train_past_noise'])
 def test_a_negative_noise_seed_names_the_key_when_the_dataset_is_built(knob, lyft_data_root):
     split = 'train' if knob.startswith('train') else 'test'
-    cfg = _synthtown_dataset_cfg(lyft_data_root, split,
+    cfg = synthtown_dataset_cfg(lyft_data_root, split,
                                  **{knob: dict(sigma_t=0.5, sigma_r=1.0, seed=-1)})
     with pytest.raises(ValueError, match=r'PastTraversalNoise seed must be None or an integer '
                                          r'>= 0, got -1 \(the knobs past_noise\.seed / '
