@@ -38,13 +38,16 @@ def main(argv=None):
     parser.add_argument('--test-dates', nargs='+', help='Ithaca365: test scene dates')
     parser.add_argument('--train-dates', nargs='+', help='Ithaca365: train scene dates')
     parser.add_argument('--ignored-history-dates', nargs='+', default=[])
+    parser.add_argument('--history', choices=['any', 'past'], default='any',
+                        help="'any' (the paper's protocol): a traversal may be a drive "
+                        "recorded after the sample; 'past': only frames recorded before it")
     parser.add_argument('--overwrite', action='store_true',
                         help='replace a non-empty --out (once the new output is complete)')
     parser.add_argument('--no-progress', action='store_true')
     a = parser.parse_args(argv)
     common = dict(min_traversals=a.min_traversals, workers=a.workers, step=a.step,
                   on_truncated=a.on_truncated, progress=not a.no_progress,
-                  overwrite=a.overwrite)
+                  overwrite=a.overwrite, history=a.history)
     if a.offsets:
         common['offsets'] = tuple(a.offsets)
     if a.split is not None:

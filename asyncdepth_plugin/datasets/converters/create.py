@@ -26,7 +26,7 @@ from tqdm import tqdm
 
 from ...utils import dump_atomic
 from ...utils.output_dir import begin_partial, check_out_dir, publish_partial
-from ..traversals import TraversalFrame, build_traversal_index
+from ..traversals import TraversalFrame, build_traversal_index, later_than_sample
 from ..traversals.build_store import build_store
 from ..traversals.store import frame_path, store_size
 from .frames import frame_info, sensor_poses
@@ -97,6 +97,7 @@ def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene
             raise ValueError(f'{name}: the {split!r} split is empty (no scene assigned to '
                              f'it; check the split settings {extra_meta}){drops}')
     index, dropped = build_traversal_index(frames, **index_kwargs)
+    history = _history_effect(frames, index, index_kwargs, split_names)
     # frames of scenes dropped before any split (crossing the cut, 1920-px cameras)
     summary = dict(dataset=name, splits={}, offsets=list(index_kwargs['offsets']),
                    scene_drops=dict(scene_drops))
@@ -121,6 +122,7 @@ def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene
                 info.update(sample_idx=len(data_list), scene=scene_name,
                             accurate_localization=by_token[lidar_tok].accurate,
                             past_traversals=[dict(scene=t['scene'], frames=t['frames'],
+                                                  timestamps=t['timestamps'],
                                                   distance=t['distance'])
                                              for t in index[lidar_tok]])
                 data_list.append(info)
@@ -143,12 +145,15 @@ def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene
         meta = dict(classes=list(classes), dataset=name, split=split, cameras=list(cams),
                     offsets=list(index_kwargs['offsets']), store_dir='traversal_store',
                     store_step=step, num_pts_feats=num_cols, info_version='asyncdepth-1',
+                    history=index_kwargs.get('history', 'any'),
+                    scenes=sorted(n for n, p in split_of.items() if p == split),
                     **extra_meta)
         dump_atomic(dict(metainfo=meta, data_list=data_list),
                     osp.join(work, f'{name}_infos_{split}.pkl'))
         summary['splits'][split] = dict(kept=kept, dropped=dict(reasons))
     bar.close()
     summary['index_drops'] = dict(dropped)
+    summary['history'] = history
     summary['store'] = build_store(jobs, store_dir, num_cols, step=step, workers=workers,
                                    on_truncated=on_truncated, progress=progress)
     _remove_orphans(store_dir, [t for t, _, _ in jobs])
@@ -158,6 +163,26 @@ def _finish(db, name, data_root, out_dir, classes, cams, num_cols, frames, scene
     dump_atomic(summary, osp.join(work, 'summary.json'))
     publish_partial(work, out_dir)
     return summary
+
+
+def _history_effect(frames, index, index_kwargs, split_names):
+    """Per split: indexed samples, those whose traversals include a frame recorded after
+    them under 'any', and those that lose traversals (or are dropped) under 'past'."""
+    other = 'past' if index_kwargs.get('history', 'any') == 'any' else 'any'
+    second, _ = build_traversal_index(frames, **dict(index_kwargs, history=other))
+    idx_any, idx_past = (index, second) if other == 'past' else (second, index)
+    out = dict(built_with=index_kwargs.get('history', 'any'))
+    for split in split_names:
+        fs = [f for f in frames if f.split == split and f.token in idx_any]
+        later = sum(later_than_sample(idx_any[f.token], f.timestamp) for f in fs)
+        lose = [f for f in fs if len(idx_past.get(f.token, ())) < len(idx_any[f.token])]
+        out[split] = dict(samples_under_any=len(fs), with_later_drive_under_any=later,
+                          share_with_later_drive_under_any=later / len(fs) if fs else 0.0,
+                          lose_traversals_under_past=len(lose),
+                          dropped_under_past=sum(f.token not in idx_past for f in lose),
+                          samples_under_past=sum(f.split == split for f in frames
+                                                 if f.token in idx_past))
+    return out
 
 
 def _storage_figures(jobs, store_dir, index, frames, num_cols):
@@ -199,7 +224,7 @@ def create_lyft(root: str, out_dir: str, cut_y: float = 1000.0, exclude_1920: bo
                 max_candidates: Optional[int] = None, max_dist: float = 3.0,
                 offset_tolerance: float = 3.0, workers: int = 1, step: float = 0.01,
                 on_truncated: str = 'pad', progress: bool = True, overwrite: bool = False,
-                split: str = 'geographic') -> dict:
+                split: str = 'geographic', history: str = 'any') -> dict:
     """Lyft L5 (``root/v1.01-train``) with the geographic re-split.
 
     Args:
@@ -208,6 +233,8 @@ def create_lyft(root: str, out_dir: str, cut_y: float = 1000.0, exclude_1920: bo
             scene (a drive of your own, an excerpt).
         overwrite (bool): Replace a non-empty ``out_dir`` (once the new output is
             complete). Without it a non-empty ``out_dir`` is refused before any work.
+        history (str): 'any' (the paper's protocol, default) or 'past' (only frames
+            recorded before the sample; see :mod:`..traversals.index`).
 
     Returns:
         dict: The summary (also written to ``out_dir/summary.json``).
@@ -223,7 +250,8 @@ def create_lyft(root: str, out_dir: str, cut_y: float = 1000.0, exclude_1920: bo
     out_dir, work = _begin('lyft', root, table_dir, out_dir, overwrite, dict(
         split=split, cut_y=cut_y, exclude_1920=exclude_1920, offsets=offsets,
         min_traversals=min_traversals, max_candidates=max_candidates, max_dist=max_dist,
-        offset_tolerance=offset_tolerance, step=step, on_truncated=on_truncated))
+        offset_tolerance=offset_tolerance, step=step, on_truncated=on_truncated,
+        history=history))
     db = LyftDataset(data_path=data_root, json_path=table_dir, verbose=False)
     split_of, scene_samples, frames = {}, {}, []
     scene_drops = Counter()
@@ -248,7 +276,8 @@ def create_lyft(root: str, out_dir: str, cut_y: float = 1000.0, exclude_1920: bo
         scene_samples[scene['name']] = samples
         for k, (s, xy) in enumerate(zip(samples, xys)):
             frames.append(TraversalFrame(token=s['data']['LIDAR_TOP'], scene=scene['name'],
-                                         order=k, xy=xy, split=part))
+                                         order=k, xy=xy, split=part,
+                                         timestamp=s['timestamp'] / 1e6))
     if not frames:
         hint = {'1920-wide cameras': '--keep-1920 keeps them',
                 'scene crosses the cut': '--cut-y moves the cut, --split none keeps all'}
@@ -259,7 +288,7 @@ def create_lyft(root: str, out_dir: str, cut_y: float = 1000.0, exclude_1920: bo
                    scene_samples, split_of,
                    dict(offsets=tuple(offsets), max_dist=max_dist,
                         offset_tolerance=offset_tolerance, max_candidates=max_candidates,
-                        min_traversals=min_traversals, rank_by='distance'),
+                        min_traversals=min_traversals, rank_by='distance', history=history),
                    scene_drops, workers, step, on_truncated, progress,
                    dict(cut_y=cut_y, exclude_1920=exclude_1920, split_rule=split), work,
                    ('all', ) if split == 'none' else ('test', 'train'))
@@ -272,7 +301,8 @@ def create_ithaca365(root: str, out_dir: str, test_dates: Optional[Sequence[str]
                      offset_tolerance: float = 3.0,
                      ignored_history_dates: Sequence[str] = (), workers: int = 1,
                      step: float = 0.01, on_truncated: str = 'pad', progress: bool = True,
-                     overwrite: bool = False, split: str = 'date') -> dict:
+                     overwrite: bool = False, split: str = 'date',
+                     history: str = 'any') -> dict:
     """Ithaca365 (``root/v1.1``) with a date-based split.
 
     Args:
@@ -282,6 +312,7 @@ def create_ithaca365(root: str, out_dir: str, test_dates: Optional[Sequence[str]
         overwrite (bool): Replace a non-empty ``out_dir``; see :func:`create_lyft`.
         split (str): 'date' (``ithaca365_infos_{train,test}.pkl``) or 'none': every scene
             in one ``ithaca365_infos_all.pkl``, history from any scene (no dates given).
+        history (str): 'any' (default) or 'past'; see :func:`create_lyft`.
 
     Returns:
         dict: The summary (also written to ``out_dir/summary.json``).
@@ -298,7 +329,7 @@ def create_ithaca365(root: str, out_dir: str, test_dates: Optional[Sequence[str]
         split=split, test_dates=test_dates, train_dates=train_dates, offsets=offsets,
         min_traversals=min_traversals, max_candidates=max_candidates, max_dist=max_dist,
         offset_tolerance=offset_tolerance, ignored_history_dates=ignored_history_dates,
-        step=step, on_truncated=on_truncated))
+        step=step, on_truncated=on_truncated, history=history))
     dates = sorted((s['name'] for s in db.scene), key=scene_date_key)
     if split == 'none':
         split_of, test_dates, train_dates = {d: 'all' for d in dates}, [], []
@@ -329,13 +360,14 @@ def create_ithaca365(root: str, out_dir: str, test_dates: Optional[Sequence[str]
             frames.append(TraversalFrame(token=sd['token'], scene=scene['name'], order=k,
                                          xy=e2g[:2, 3].copy(), split=part,
                                          location=sd.get('location_token'),
-                                         hgt_stdev=db.hgt_stdev(sd), accurate=accurate))
+                                         hgt_stdev=db.hgt_stdev(sd), accurate=accurate,
+                                         timestamp=s['timestamp'] / 1e6))
     summary = _finish(db, 'ithaca365', root, out_dir, ITHACA_CLASSES, ITHACA_CAMERAS, 4,
                       frames, scene_samples, split_of,
                       dict(offsets=tuple(offsets), max_dist=max_dist,
                            offset_tolerance=offset_tolerance, max_candidates=max_candidates,
                            min_traversals=min_traversals, rank_by='hgt_stdev',
-                           location_based=True,
+                           location_based=True, history=history,
                            history_splits={'train': ['train'], 'test': ['train', 'test'],
                                            'all': ['all']},
                            excluded_history_scenes=tuple(ignored_history_dates)),
