@@ -71,6 +71,29 @@ def prepared_lyft(synthtown_lyft, tmp_path_factory):
 
 
 @pytest.fixture(scope='session')
+def prepared_lyft_past(synthtown_lyft, tmp_path_factory):
+    """create_data lyft --history past --min-traversals 0 on SynthTown tiny: every
+    keyframe indexed, with the traversals recorded before it (maybe none)."""
+    from asyncdepth_plugin.datasets.converters import create_lyft
+    out = str(tmp_path_factory.mktemp('prepared') / 'lyft-past')
+    return synthtown_lyft[0], out, create_lyft(synthtown_lyft[0], out, progress=False,
+                                               history='past', min_traversals=0)
+
+
+@pytest.fixture(scope='session')
+def lyft_map(prepared_lyft_past, tmp_path_factory):
+    """The traversal map of SynthTown tiny's test drives (Lyft layout)."""
+    import mmengine
+
+    from asyncdepth_plugin.datasets.traversals import build_lyft_map
+    raw, out, _ = prepared_lyft_past
+    scenes = mmengine.load(osp.join(out, 'lyft_infos_test.pkl'))['metainfo']['scenes']
+    map_dir = str(tmp_path_factory.mktemp('map') / 'test')
+    build_lyft_map(raw, map_dir, scenes=scenes, progress=False)
+    return map_dir
+
+
+@pytest.fixture(scope='session')
 def prepared_ithaca(synthtown_ithaca, tmp_path_factory):
     """tools/create_data.py ithaca365 on SynthTown tiny: (raw root, out dir, summary)."""
     from asyncdepth_plugin.datasets.converters import create_ithaca365

@@ -1,6 +1,7 @@
 """Print the project's benchmarks (ratios against references measured in the same run).
 
-    python tools/benchmark.py [--repeats 5] [--only render|featurizer|pipeline|bev_pool|lss]
+    python tools/benchmark.py [--repeats 5]
+        [--only render|featurizer|pipeline|bev_pool|lss|map]
         [--paper-hw 384 800] [--paper-repeats 2] [--data-root DATA]
 
 Figures are for one CPU thread; docs/benchmarks.md records a run. The pipeline benchmark
@@ -19,6 +20,7 @@ from projects.synthtown_study.synthtown_study.benchmarks import (  # noqa: E402
     bench_bev_pool,
     bench_featurizer,
     bench_lss,
+    bench_map,
     bench_pipeline,
     bench_render,
     bench_render_chunks,
@@ -48,6 +50,32 @@ def print_bev_pool(repeats):
               f"{r['bev_pool_mpts_s']:7.2f} M points/s; loop reference on "
               f"{r['loop_points']} points {r['loop_ms']:8.1f} ms = {r['loop_mpts_s']:.4f} M "
               f"points/s; {r['speedup']:.0f}x; same sums: {r['identical']}")
+
+
+def print_map(data_root, drives, frames):
+    import tempfile
+    with tempfile.TemporaryDirectory() as work:
+        r = bench_map(work, num_drives=drives, frames=frames, data_root=data_root)
+    print(f"traversal map: {r['keyframes']} keyframes in {r['drives']} synthesised drives, "
+          f"{r['tiles']} tiles of 50 m, {r['points_per_frame']} points per frame, "
+          f"{r['threads']} torch threads (the map itself is numpy)")
+    print(f"  build: {r['build_s']:.1f} s = {r['build_frames_s']:.0f} keyframes/s; append "
+          f"one drive ({r['append_frames']} keyframes) to it: {r['append_s'] * 1e3:.0f} ms = "
+          f"{r['append_frames_s']:.0f} keyframes/s")
+    for key, name in (('select', 'frame selection'), ('with_points', 'with the points')):
+        q = r[key]
+        print(f"  query ({name}, N = 5): p50 {q['p50_ms']:.2f} ms, p95 {q['p95_ms']:.2f} ms, "
+              f"max {q['max_ms']:.2f} ms")
+    print(f"  {r['mean_traversals']:.1f} traversals per query on average "
+          f"({r['queries']} queries at random poses and times); synthetic clouds: "
+          f"{r['synthetic_bytes_per_km_per_traversal'] / 1e6:.2f} MB per km per traversal")
+    if 'synthtown' in r:
+        s = r['synthtown']
+        print(f"  SynthTown test drives ({s['drives']}, {s['frames']} keyframes, "
+              f"{s['km']:.2f} km): map {s['map_bytes_per_km_per_traversal'] / 1e6:.2f} MB per "
+              f"km per traversal (every keyframe), traversal store "
+              f"{(s['store_bytes_per_km_per_traversal'] or 0) / 1e6:.2f} MB (the frames the "
+              f"index references)")
 
 
 def print_lss(name, config, hw, repeats):
@@ -115,9 +143,12 @@ if __name__ == '__main__':
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--repeats', type=int, default=5)
     parser.add_argument('--only', choices=('render', 'featurizer', 'pipeline', 'bev_pool',
-                                           'lss'))
+                                           'lss', 'map'))
     parser.add_argument('--data-root', help='prepared SynthTown world (pipeline benchmark)')
     parser.add_argument('--samples', type=int, default=120, help='pipeline benchmark')
+    parser.add_argument('--map-drives', type=int, default=60, help='map benchmark')
+    parser.add_argument('--map-frames', type=int, default=200,
+                        help='map benchmark: keyframes per drive')
     parser.add_argument('--paper-hw', type=int, nargs=2, default=(384, 800),
                         help='input of the paper-sized (R101-DCN) featurizer run')
     parser.add_argument('--paper-repeats', type=int, default=2)
@@ -148,5 +179,7 @@ if __name__ == '__main__':
         print_lss('SynthTown CPU config (R18, 59 bins)', LSS_SYNTHTOWN, (96, 128), a.repeats)
         print_lss('paper-sized config (Swin-T, 118 bins)', LSS_PAPER, tuple(a.paper_hw),
                   a.paper_repeats)
+    if a.only in (None, 'map'):
+        print_map(a.data_root, a.map_drives, a.map_frames)
     if a.only in (None, 'pipeline') and a.data_root:
         print_pipeline(a.data_root, a.samples)

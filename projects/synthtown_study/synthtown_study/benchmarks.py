@@ -14,6 +14,11 @@
   the SynthTown and the paper sizes; the outputs are compared on the subset.
 - ``lss``: Lift-Splat forward latency and peak memory with and without the AsyncDepth
   branch (six ring cameras), each variant in a fresh process.
+- ``map``: the traversal map (``datasets/traversals/map.py``) on synthesised drives
+  (parallel roads, drives on different days, a spinning-LiDAR-like cloud per keyframe):
+  build and append throughput, query latency p50 / p95 (frame selection alone, and with
+  the points decoded), and bytes per km per traversal; with a prepared SynthTown world,
+  the same bytes figure for its test drives against its traversal store.
 """
 import copy
 import multiprocessing
@@ -27,7 +32,7 @@ from asyncdepth_plugin.ops import render_depth
 
 __all__ = ['lyft_sized_sample', 'ring_cameras', 'numpy_zbuffer', 'bench_render',
            'bench_render_chunks', 'bench_featurizer', 'bench_pipeline', 'bench_bev_pool',
-           'bench_lss']
+           'bench_lss', 'bench_map', 'synthetic_drives']
 
 
 def ring_camera_calibration(hw=(384, 800)):
@@ -389,3 +394,103 @@ def _lss_variant(config, variant, img_hw, num_traversals, repeats, threads):
         t, _ = _best_of(lambda: model._forward(inputs, [sample]), repeats)
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return dict(ms=1e3 * t, model_mb=model_mb, peak_mb=peak_mb)
+
+
+def synthetic_drives(num_drives=60, frames=200, roads=6, spacing=2.0, points=4000, seed=0):
+    """MapDrive list: ``num_drives`` drives spread over ``roads`` parallel roads 40 m apart,
+    one keyframe every ``spacing`` m (with lateral jitter), each drive on its own day; a
+    frame's cloud is ``points`` points of a ground ring and walls (scan order)."""
+    from asyncdepth_plugin.datasets.traversals import MapDrive
+    rng = np.random.default_rng(seed)
+    az = np.linspace(-np.pi, np.pi, points, endpoint=False)
+    out = []
+    for k in range(num_drives):
+        road = k % roads
+        e2g = np.tile(np.eye(4), (frames, 1, 1))
+        e2g[:, 0, 3] = np.arange(frames) * spacing + rng.uniform(-0.5, 0.5, frames)
+        e2g[:, 1, 3] = 40.0 * road + rng.uniform(-1.0, 1.0, frames)
+        l2g = e2g.copy()
+        l2g[:, 2, 3] += 1.8
+        r = 8 + 30 * rng.random(points)
+
+        def cloud(i, r=r):
+            ring = r * (1 + 0.01 * np.sin(i + az))
+            return np.stack([ring * np.cos(az), ring * np.sin(az),
+                             -1.8 + 0.3 * np.cos(3 * az)], 1).astype(np.float32)
+        out.append(MapDrive(name=f'road{road}-drive{k:03d}',
+                            tokens=[f'{k:03d}-{i:04d}' for i in range(frames)],
+                            timestamps=86400.0 * k + np.arange(frames, dtype=float),
+                            ego2global=e2g, lidar2global=l2g, points=cloud))
+    return out
+
+
+def _percentiles(ms):
+    return dict(p50_ms=float(np.percentile(ms, 50)), p95_ms=float(np.percentile(ms, 95)),
+                max_ms=float(np.max(ms)))
+
+
+def bench_map(work_dir, num_drives=60, frames=200, queries=2000, n=5, points=4000,
+              data_root=None, seed=0):
+    """Figures of the traversal map (see the module docstring); ``work_dir`` must be new."""
+    import os.path as osp
+
+    from asyncdepth_plugin.datasets.traversals import TraversalMap
+    from asyncdepth_plugin.datasets.traversals.store import store_size
+    drives = synthetic_drives(num_drives + 1, frames, points=points, seed=seed)
+    tmap = TraversalMap.create(osp.join(work_dir, 'synthetic'))
+    start = time.perf_counter()
+    for d in drives[:-1]:
+        tmap.append_drive(d)
+    build_s = time.perf_counter() - start
+    start = time.perf_counter()
+    appended = tmap.append_drive(drives[-1])
+    append_s = time.perf_counter() - start
+    reader = TraversalMap(tmap.map_dir)
+    rng = np.random.default_rng(seed + 1)
+    span = frames * 2.0
+    poses = np.tile(np.eye(4), (queries, 1, 1))
+    poses[:, 0, 3] = rng.uniform(25, span - 25, queries)
+    poses[:, 1, 3] = 40.0 * rng.integers(0, 6, queries) + rng.uniform(-1, 1, queries)
+    times = 86400.0 * rng.uniform(1, num_drives + 1, queries)
+    for p, t in zip(poses[:50], times[:50]):                 # tiles and tables loaded
+        reader.query(p, t, n, points=False)
+    found, select_ms, full_ms = [], [], []
+    for p, t in zip(poses, times):
+        a = time.perf_counter()
+        ans = reader.query(p, t, n, points=False)
+        select_ms.append(1e3 * (time.perf_counter() - a))
+        found.append(len(ans.traversals))
+    for p, t in zip(poses[:200], times[:200]):
+        a = time.perf_counter()
+        reader.query(p, t, n, points=True)
+        full_ms.append(1e3 * (time.perf_counter() - a))
+    total = tmap.num_frames
+    km = sum(d['km'] for d in tmap.manifest['drives'].values())
+    nbytes = sum(d['bytes'] for d in tmap.manifest['drives'].values())
+    out = dict(keyframes=total, drives=len(drives), tiles=len(tmap.manifest['tiles']),
+               points_per_frame=points, build_s=build_s,
+               build_frames_s=(total - appended['frames']) / build_s,
+               append_frames=appended['frames'], append_s=append_s,
+               append_frames_s=appended['frames'] / append_s,
+               select=_percentiles(select_ms), with_points=_percentiles(full_ms),
+               mean_traversals=float(np.mean(found)), queries=queries,
+               synthetic_bytes_per_km_per_traversal=nbytes / km,
+               threads=torch.get_num_threads())
+    if data_root is not None:
+        import mmengine
+
+        from asyncdepth_plugin.datasets.traversals import build_lyft_map
+        prepared = osp.join(data_root, 'lyft-resplit')
+        meta = mmengine.load(osp.join(prepared, 'lyft_infos_test.pkl'))['metainfo']
+        real = osp.join(work_dir, 'synthtown')
+        stats = build_lyft_map(osp.join(data_root, 'synthtown-lyft'), real,
+                               scenes=meta['scenes'], progress=False)
+        summary = mmengine.load(osp.join(prepared, 'summary.json'))
+        out['synthtown'] = dict(
+            drives=stats['appended'], frames=stats['frames'], km=stats['km'],
+            map_bytes_per_km_per_traversal=stats['bytes'] / stats['km'],
+            store_bytes_per_km_per_traversal=summary['storage'].get(
+                'bytes_per_km_per_traversal'),
+            store_total_bytes=store_size(osp.join(prepared, 'traversal_store')),
+            map_total_bytes=stats['bytes'])
+    return out

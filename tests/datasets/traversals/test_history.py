@@ -69,11 +69,8 @@ def test_past_needs_timestamps_and_a_known_history():
         build_traversal_index(frames, offsets=(0,), history='future')
 
 
-def test_converter_records_times_and_counts_the_samples_past_loses(synthtown_lyft, tmp_path):
-    from asyncdepth_plugin.datasets.converters import create_lyft
-    out = str(tmp_path / 'past')
-    summary = create_lyft(synthtown_lyft[0], out, progress=False, history='past',
-                          min_traversals=0)
+def test_converter_records_times_and_counts_the_samples_past_loses(prepared_lyft_past):
+    _, out, summary = prepared_lyft_past
     h = summary['history']
     assert h['built_with'] == 'past'
     for split in ('train', 'test'):
