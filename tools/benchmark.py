@@ -61,7 +61,8 @@ def print_map(data_root, drives, frames):
           f"{r['threads']} torch threads (the map itself is numpy)")
     print(f"  build: {r['build_s']:.1f} s = {r['build_frames_s']:.0f} keyframes/s; append "
           f"one drive ({r['append_frames']} keyframes) to it: {r['append_s'] * 1e3:.0f} ms = "
-          f"{r['append_frames_s']:.0f} keyframes/s")
+          f"{r['append_frames_s']:.0f} keyframes/s; open and preload (every tile and drive "
+          f"table, checksums): {r['open_s'] * 1e3:.0f} ms")
     for key, name in (('select', 'frame selection'), ('with_points', 'with the points')):
         q = r[key]
         print(f"  query ({name}, N = 5): p50 {q['p50_ms']:.2f} ms, p95 {q['p95_ms']:.2f} ms, "

@@ -2,7 +2,7 @@
 
 Shape legend: T traversals (``num_traversals``), P_t points of traversal t.
 """
-from typing import Optional
+from typing import List, Optional, Tuple
 
 import numpy as np
 from mmcv.transforms import BaseTransform
@@ -11,7 +11,7 @@ from mmdet3d.registry import TRANSFORMS
 from ...structures import as_matrix4
 from ..traversals.store import FrameCache, StoreError
 
-__all__ = ['LoadPastTraversals', 'PastTraversalNoise']
+__all__ = ['LoadPastTraversals', 'PastTraversalNoise', 'MapPastTraversals', 'place_traversals']
 
 
 def _sample_name(results):
@@ -19,6 +19,41 @@ def _sample_name(results):
     extra = [str(results[k]) for k in ('token', 'cam_name') if results.get(k) is not None]
     return f'sample {results.get("sample_idx", "?")}' + (f' ({", ".join(extra)})'
                                                          if extra else '')
+
+
+def place_traversals(results: dict, frames: List[List[Tuple[np.ndarray, np.ndarray]]],
+                      num_traversals: int, fill: str = 'mask') -> dict:
+    """Set ``past_points`` / ``past_mask`` (and ``ori_cam2img``) from the chosen
+    traversals' frames: per traversal, per frame, (points (P, 3) in that frame's LiDAR
+    frame, its lidar2global (4, 4)); see :class:`LoadPastTraversals` (shared by the
+    traversal-map transform of the inferencer)."""
+    cur = np.asarray(results['lidar2global'], dtype=np.float64)
+    global2cur = np.linalg.inv(cur)
+    aug = results.get('lidar_aug_matrix')
+    if aug is not None:         # a scene augmentation already ran: join its frame
+        global2cur = as_matrix4(aug) @ global2cur
+    points = []
+    for parts in frames:
+        moved = []
+        for pts, past2global in parts:
+            m = global2cur @ past2global
+            moved.append((pts.astype(np.float64) @ m[:3, :3].T + m[:3, 3]).astype(np.float32))
+        points.append(np.concatenate(moved) if moved else np.zeros((0, 3), np.float32))
+    mask = [True] * len(points)
+    slots = max(num_traversals, 1)
+    if len(points) < slots:
+        missing = slots - len(points)
+        if fill == 'repeat' and points:
+            points += [points[i % len(points)] for i in range(missing)]
+            mask += [True] * missing
+        else:
+            points += [np.zeros((0, 3), np.float32) for _ in range(missing)]
+            mask += [False] * missing
+    results['past_points'] = points
+    results['past_mask'] = np.array(mask, dtype=bool)
+    if results.get('cam2img') is not None and results.get('ori_cam2img') is None:
+        results['ori_cam2img'] = np.array(results['cam2img'], dtype=np.float64)
+    return results
 
 
 @TRANSFORMS.register_module()
@@ -81,40 +116,18 @@ class LoadPastTraversals(BaseTransform):
 
     def transform(self, results: dict) -> dict:
         store = results['traversal_store']
-        cur = np.asarray(results['lidar2global'], dtype=np.float64)
-        global2cur = np.linalg.inv(cur)
-        aug = results.get('lidar_aug_matrix')
-        if aug is not None:         # a scene augmentation already ran: join its frame
-            global2cur = as_matrix4(aug) @ global2cur
         chosen = self._choose(results.get('past_traversals', []))
-        points = []
+        frames = []
         for trav in chosen:
             parts = []
             for tok in trav['frames']:
                 try:
-                    pts, past2global = self.cache.read(store, tok)
+                    parts.append(self.cache.read(store, tok))
                 except StoreError as e:
                     raise StoreError(f'{_sample_name(results)}, past traversal of scene '
                                      f'{trav.get("scene", "?")}: {e}') from e
-                m = global2cur @ past2global
-                parts.append((pts.astype(np.float64) @ m[:3, :3].T + m[:3, 3]).astype(
-                    np.float32))
-            points.append(np.concatenate(parts) if parts else np.zeros((0, 3), np.float32))
-        mask = [True] * len(points)
-        slots = max(self.num_traversals, 1)
-        if len(points) < slots:
-            missing = slots - len(points)
-            if self.fill == 'repeat' and points:
-                points += [points[i % len(points)] for i in range(missing)]
-                mask += [True] * missing
-            else:
-                points += [np.zeros((0, 3), np.float32) for _ in range(missing)]
-                mask += [False] * missing
-        results['past_points'] = points
-        results['past_mask'] = np.array(mask, dtype=bool)
-        if results.get('cam2img') is not None and results.get('ori_cam2img') is None:
-            results['ori_cam2img'] = np.array(results['cam2img'], dtype=np.float64)
-        return results
+            frames.append(parts)
+        return place_traversals(results, frames, self.num_traversals, self.fill)
 
     def __repr__(self):
         return (f'{self.__class__.__name__}(num_traversals={self.num_traversals}, '
@@ -169,3 +182,50 @@ class PastTraversalNoise(BaseTransform):
     def __repr__(self):
         return (f'{self.__class__.__name__}(sigma_t={self.sigma_t}, sigma_r={self.sigma_r}, '
                 f'seed={self.seed})')
+
+
+@TRANSFORMS.register_module()
+class MapPastTraversals(BaseTransform):
+    """LoadPastTraversals for a car on the road: the traversals come from a traversal map
+    (:class:`~..traversals.map.TraversalMap`) queried by the sample's ego pose and time,
+    as the offline index would choose them under ``history='past'``; the points are
+    placed as LoadPastTraversals places them (:func:`place_traversals`).
+
+    Required keys: ``ego2global`` (4, 4), ``lidar2global`` (4, 4), ``timestamp`` (s);
+    ``scene`` (optional: that drive is never used, as the index never uses a sample's
+    own drive). Added keys: those of LoadPastTraversals, ``past_traversals`` (what the
+    map chose) and ``map_query_s`` (the query's wall time).
+
+    Args:
+        map_dir (str or TraversalMap): The map.
+        num_traversals (int): T. Defaults to 5.
+        fill (str): 'mask' or 'repeat'. Defaults to 'mask'.
+    """
+
+    def __init__(self, map_dir, num_traversals: int = 5, fill: str = 'mask'):
+        from ..traversals.map import TraversalMap
+        if fill not in ('mask', 'repeat'):
+            raise ValueError(f"fill must be 'mask' or 'repeat', got {fill!r}")
+        self.map = map_dir if isinstance(map_dir, TraversalMap) else TraversalMap(map_dir)
+        self.num_traversals, self.fill = int(num_traversals), fill
+        self._last = None
+
+    def transform(self, results: dict) -> dict:
+        import time
+        pose = np.asarray(results['ego2global'], dtype=np.float64)
+        scene = results.get('scene')
+        key = (float(results['timestamp']), pose.tobytes(), scene)
+        start = time.perf_counter()
+        if self._last is None or self._last[0] != key:      # the cameras of one frame
+            ans = self.map.query(pose, float(results['timestamp']), self.num_traversals,
+                                 exclude=[scene] if scene else ())
+            self._last = (key, ans)
+        ans = self._last[1]
+        results['map_query_s'] = time.perf_counter() - start
+        results['past_traversals'] = [{k: v for k, v in t.items() if k != 'indices'}
+                                      for t in ans.traversals]
+        return place_traversals(results, ans.points, self.num_traversals, self.fill)
+
+    def __repr__(self):
+        return (f'{self.__class__.__name__}(map_dir={self.map.map_dir!r}, '
+                f'num_traversals={self.num_traversals}, fill={self.fill!r})')

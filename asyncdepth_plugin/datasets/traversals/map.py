@@ -298,6 +298,15 @@ class TraversalMap:
         except StoreError as e:
             raise MapError(str(e)) from e
 
+    def preload(self) -> 'TraversalMap':
+        """Read every tile and drive table now (checksums included), so that queries
+        touch no file but the points they decode."""
+        for name in self.manifest['tiles']:
+            self._tile(name)
+        for name in self.manifest['drives']:
+            self.drive(name)
+        return self
+
     @property
     def num_frames(self) -> int:
         return sum(d['frames'] for d in self.manifest['drives'].values())

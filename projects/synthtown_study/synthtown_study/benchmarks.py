@@ -445,15 +445,15 @@ def bench_map(work_dir, num_drives=60, frames=200, queries=2000, n=5, points=400
     start = time.perf_counter()
     appended = tmap.append_drive(drives[-1])
     append_s = time.perf_counter() - start
-    reader = TraversalMap(tmap.map_dir)
+    start = time.perf_counter()
+    reader = TraversalMap(tmap.map_dir).preload()
+    open_s = time.perf_counter() - start
     rng = np.random.default_rng(seed + 1)
     span = frames * 2.0
     poses = np.tile(np.eye(4), (queries, 1, 1))
     poses[:, 0, 3] = rng.uniform(25, span - 25, queries)
     poses[:, 1, 3] = 40.0 * rng.integers(0, 6, queries) + rng.uniform(-1, 1, queries)
     times = 86400.0 * rng.uniform(1, num_drives + 1, queries)
-    for p, t in zip(poses[:50], times[:50]):                 # tiles and tables loaded
-        reader.query(p, t, n, points=False)
     found, select_ms, full_ms = [], [], []
     for p, t in zip(poses, times):
         a = time.perf_counter()
@@ -471,7 +471,7 @@ def bench_map(work_dir, num_drives=60, frames=200, queries=2000, n=5, points=400
                points_per_frame=points, build_s=build_s,
                build_frames_s=(total - appended['frames']) / build_s,
                append_frames=appended['frames'], append_s=append_s,
-               append_frames_s=appended['frames'] / append_s,
+               append_frames_s=appended['frames'] / append_s, open_s=open_s,
                select=_percentiles(select_ms), with_points=_percentiles(full_ms),
                mean_traversals=float(np.mean(found)), queries=queries,
                synthetic_bytes_per_km_per_traversal=nbytes / km,

@@ -1,0 +1,97 @@
+"""AsyncDepthInferencer: on SynthTown test frames, its predictions are the test pipeline's
+(dataset + model.test_step, as tools/test.py runs them) with the same checkpoint, the map
+giving the traversals that the (history='past') index gave."""
+import copy
+import os
+import os.path as osp
+
+import mmengine
+import numpy as np
+import pytest
+import torch
+from mmdet3d.registry import DATASETS, MODELS
+from mmengine.dataset import pseudo_collate
+from mmengine.registry import init_default_scope
+
+from asyncdepth_plugin.apis import AsyncDepthInferencer, frame_input
+from asyncdepth_plugin.engine.launch import load_config
+
+CFG = osp.join(osp.dirname(__file__), '..', '..', 'configs')
+CONFIGS = {
+    'fcos3d-asyncdepth': 'asyncdepth/fcos3d-asyncdepth_r18-scratch_fpn_head-gn_1xb4-3000it_'
+                         'synthtown-lyft-mono3d.py',
+    'fcos3d': 'fcos3d/fcos3d_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py',
+    'lss-asyncdepth': 'asyncdepth/lss-asyncdepth_r18-scratch_second_centerhead_1xb2-3000it_'
+                      'synthtown-lyft.py',
+    'lss': 'lss/lss_r18-scratch_second_centerhead_1xb2-3000it_synthtown-lyft.py',
+}
+
+
+@pytest.fixture(scope='module')
+def past_data_root(prepared_lyft_past, tmp_path_factory):
+    raw, out, _ = prepared_lyft_past
+    root = tmp_path_factory.mktemp('data_past')
+    os.symlink(raw, root / 'synthtown-lyft')
+    os.symlink(out, root / 'lyft-resplit')
+    return str(root) + '/'
+
+
+def random_checkpoint(cfg, path):
+    init_default_scope('mmdet3d')
+    torch.manual_seed(0)
+    model = MODELS.build(copy.deepcopy(cfg.model))
+    torch.save(dict(state_dict=model.state_dict(), meta={}), path)
+    return path
+
+
+@pytest.mark.parametrize('name', list(CONFIGS))
+def test_inferencer_equals_the_test_pipeline(name, past_data_root, lyft_map, tmp_path):
+    cfg = load_config(osp.join(CFG, CONFIGS[name]), dict(data_root=past_data_root))
+    ckpt = random_checkpoint(cfg, str(tmp_path / 'random.pth'))
+    inf = AsyncDepthInferencer(cfg, ckpt, map_dir=lyft_map if 'asyncdepth' in name else None,
+                               device='cpu')
+    assert inf.uses_map == ('asyncdepth' in name)
+    dataset = DATASETS.build(copy.deepcopy(cfg.test_dataloader.dataset))
+    infos = mmengine.load(osp.join(past_data_root, 'lyft-resplit', 'lyft_infos_test.pkl'))
+    frames = infos['data_list']
+    # frames with two or more traversals, one with none (masked), spread over the drives
+    picks = [i for i, f in enumerate(frames) if len(f['past_traversals']) >= 2][::40][:2]
+    picks += [next(i for i, f in enumerate(frames) if not f['past_traversals'])]
+    mono = 'fcos3d' in name
+    ncam = len(frames[0]['images'])
+    raw = osp.join(past_data_root, 'synthtown-lyft', 'v1.01-train')
+    for i in picks:
+        f = frames[i]
+        got = inf(frame_input(f, raw))['predictions'][0]
+        if 'asyncdepth' in name:
+            assert [t['frames'] for t in got['traversals']] == \
+                [t['frames'] for t in f['past_traversals']][:5]
+            assert set(got['latency_ms']) >= {'query', 'render', 'model'}
+        idx = range(i * ncam, (i + 1) * ncam) if mono else [i]
+        want = []
+        for j in idx:
+            with torch.no_grad():
+                want += inf.model.test_step(pseudo_collate([dataset[j]]))
+        key = 'bboxes_3d_cam' if mono else 'bboxes_3d_lidar'
+        ref = torch.cat([w.pred_instances_3d.bboxes_3d.tensor[:, :7] for w in want]).numpy()
+        np.testing.assert_allclose(got[key], ref, rtol=1e-5, atol=1e-5)
+        np.testing.assert_allclose(got['scores_3d'], torch.cat(
+            [w.pred_instances_3d.scores_3d for w in want]).numpy(), rtol=1e-5, atol=1e-6)
+        assert got['labels_3d'].tolist() == torch.cat(
+            [w.pred_instances_3d.labels_3d for w in want]).tolist()
+        assert len(got['bboxes_3d_lidar']) == len(got['bboxes_3d_cam']) == len(got['cams'])
+        # the two frames of a box agree: the LiDAR box moved into its camera
+        if len(got['cams']):
+            k = 0
+            l2c = np.asarray(f['images'][got['cams'][k]]['lidar2cam'])
+            c = l2c @ np.r_[got['bboxes_3d_lidar'][k, :3], 1.0]
+            cam_bottom = got['bboxes_3d_cam'][k, :3]
+            np.testing.assert_allclose(c[:3], cam_bottom, atol=1e-3)
+
+
+def test_an_asyncdepth_config_without_a_map_is_refused(tmp_path, past_data_root):
+    cfg = load_config(osp.join(CFG, CONFIGS['fcos3d-asyncdepth']),
+                      dict(data_root=past_data_root))
+    ckpt = random_checkpoint(cfg, str(tmp_path / 'random.pth'))
+    with pytest.raises(ValueError, match='traversal map'):
+        AsyncDepthInferencer(cfg, ckpt, device='cpu')
