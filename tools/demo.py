@@ -5,7 +5,10 @@
 2. trains the baseline FCOS3D and FCOS3D + AsyncDepth (the compact depth branch) with the
    same schedule and seed, from random init (``tools/study.py`` with the settings below);
 3. evaluates both on the held-out region with the paper's metric, prints them side by
-   side, and draws Figure 1 / S1 for a few test samples.
+   side, and draws Figure 1 / S1 for a few test samples;
+4. maps the test region's drives (a traversal map) and writes a video of one test drive
+   (``WORK/drive/<scene>.mp4`` and ``predictions.json``, as tools/infer.py does): the
+   AsyncDepth model's boxes beside the baseline's, the past depth, the BEV.
 
 Every stage is resumable: run it again after a kill and it continues.
 
@@ -19,6 +22,7 @@ import _paths  # noqa: F401  (the repository root on sys.path: projects/)
 
 import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)
 from projects.synthtown_study.synthtown_study.study import run_study, study_paths
+from projects.synthtown_study.synthtown_study.watch import watch_test_drive
 
 # CPU-sized: the 'study' world (the demo preset's small sensors, four routes per region:
 # on the one-route demo world both models learn the route by heart and the depth branch
@@ -37,6 +41,7 @@ def parse_args(argv=None):
     p.add_argument('--iters', type=int, default=DEMO['iters'])
     p.add_argument('--seed', type=int, default=0, help='world seed')
     p.add_argument('--train-seed', type=int, default=0)
+    p.add_argument('--drive-frames', type=int, default=40, help='frames of the drive video')
     return p.parse_args(argv)
 
 
@@ -48,10 +53,18 @@ def main(argv=None):
                     configs_dir=osp.join(_paths.REPO, 'configs'), **kw)
     paths = study_paths(a.work_dir, 'lyft')
     print(open(res['results']).read())
+    drive = watch_test_drive(paths['world'], paths['prepared'],
+                             res['configs']['fcos3d-asyncdepth'],
+                             res['checkpoints']['fcos3d-asyncdepth'],
+                             osp.join(a.work_dir, 'drive'), res['configs']['fcos3d'],
+                             res['checkpoints']['fcos3d'], max_frames=a.drive_frames)
+    for stage, v in drive['latency'].items():
+        print(f"  {stage:9s} {v['mean']:8.1f} ms a frame (mean), p95 {v['p95']:8.1f} ms")
     print(f'demo finished in {(time.time() - start) / 60:.1f} min. Written:')
     for p in [res['results'], res['json'], osp.join(paths['world'], 'preview'),
               osp.join(paths['eval'], 'fcos3d', 'metrics.md'),
-              osp.join(paths['eval'], 'fcos3d-asyncdepth', 'metrics.md')] + res['figures']:
+              osp.join(paths['eval'], 'fcos3d-asyncdepth', 'metrics.md')] + res['figures'] + [
+                  drive['video'], drive['predictions']]:
         print('  ' + p)
 
 

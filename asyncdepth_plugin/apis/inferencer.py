@@ -160,7 +160,7 @@ class AsyncDepthInferencer(BaseInferencer):
         m[:k.shape[0], :k.shape[1]] = k
         return m
 
-    def _run_pipeline(self, sample: dict, timing: Dict[str, float], chosen: list) -> dict:
+    def _run_pipeline(self, sample: dict, timing: Dict[str, float], chosen: dict) -> dict:
         for t in self.pipeline.transforms:
             start = time.perf_counter()
             sample = t(sample)
@@ -169,14 +169,16 @@ class AsyncDepthInferencer(BaseInferencer):
             if sample is None:
                 raise ValueError(f'{type(t).__name__} dropped the sample')
             if stage == 'query' and not chosen:
-                chosen.extend(sample['past_traversals'])
+                chosen['traversals'] = sample['past_traversals']
+                pts = [p for p, m in zip(sample['past_points'], sample['past_mask']) if m]
+                chosen['points'] = np.concatenate(pts) if pts else np.zeros((0, 3), np.float32)
         return sample
 
     def preprocess(self, inputs: List[dict], batch_size: int = 1, **kwargs):
         """Per frame: (its inputs, the packed samples, their cameras (monocular), the
         traversals the map chose, the stage timings so far)."""
         for frame in inputs:
-            timing, chosen = defaultdict(float), []
+            timing, chosen = defaultdict(float), {}
             samples = self._samples(frame)
             cams = [s.get('cam_name') for s in samples]
             packed = [self._run_pipeline(s, timing, chosen) for s in samples]
@@ -196,14 +198,20 @@ class AsyncDepthInferencer(BaseInferencer):
                      timing=dict(timing))]
 
     def __call__(self, inputs: Union[dict, Sequence[dict]], return_datasamples: bool = False,
-                 batch_size: int = 1, **kwargs) -> dict:
-        """Detections for one frame (a dict) or several (a list)."""
+                 batch_size: int = 1, return_past_points: bool = False, **kwargs) -> dict:
+        """Detections for one frame (a dict) or several (a list); with
+        ``return_past_points``, each frame's result also holds ``past_points`` (P, 3), the
+        map's points in the current LiDAR frame."""
         if isinstance(inputs, dict):
             inputs = [inputs]
         results = []
         for item in self.preprocess(list(inputs)):
             results.extend(self.forward(item))
-        return self.postprocess(results, None, return_datasamples)
+        out = self.postprocess(results, None, return_datasamples)
+        if return_past_points:
+            for r, p in zip(out['predictions'], results):
+                r['past_points'] = p['traversals'].get('points', np.zeros((0, 3), np.float32))
+        return out
 
     def visualize(self, inputs, preds, **kwargs):
         return None
@@ -252,7 +260,7 @@ class AsyncDepthInferencer(BaseInferencer):
                     bboxes_3d_lidar=cat(lidar, 7), bboxes_3d_cam=cat(camb, 7),
                     scores_3d=cat(scores, 0).reshape(-1),
                     labels_3d=cat(labels, 0).reshape(-1).astype(np.int64), cams=which,
-                    traversals=p['traversals'],
+                    traversals=p['traversals'].get('traversals', []),
                     latency_ms={k: 1e3 * v for k, v in p['timing'].items()})
 
     @staticmethod

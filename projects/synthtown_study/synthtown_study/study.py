@@ -177,7 +177,8 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
             (the repository's ``configs/``; ``tools/study.py`` passes it).
 
     Returns:
-        dict: ``results`` (markdown path), ``json``, ``rows``, ``ablation``, ``figures``.
+        dict: ``results`` (markdown path), ``json``, ``rows``, ``ablation``, ``figures``,
+            ``checkpoints`` and ``configs`` (per run name).
     """
     if configs_dir is None or not osp.isdir(configs_dir):
         raise FileNotFoundError(f'configs_dir {configs_dir!r} is not a folder: pass the '
@@ -218,6 +219,7 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
         stages.done('data', dict(prepared=paths['prepared']))
 
     rows_by_detector, ablations, figure_files, gains = {}, {}, [], {}
+    all_ckpts, all_cfgs = {}, {}
     for det in detectors:
         base_cfg, ad_cfg = (osp.join(configs_dir, c.format(fmt=fmt))
                             for c in DETECTOR_CONFIGS[det])
@@ -233,6 +235,8 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
             res = _evaluate(name, cfg, ckpts[name], paths, stages, max_eval_samples,
                             eval_frame_stride, progress)
             entries.append(([name], res))
+        all_ckpts.update(ckpts)
+        all_cfgs.update(cfgs)
         rows = comparison_rows(entries)
         rows_by_detector[det] = rows
         gains[det] = gain_summary(rows[0], rows[1])
@@ -247,8 +251,10 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                 base_cfg=cfgs[det], ad_cfg=cfgs[f'{det}-asyncdepth'],
                 base_ckpt=ckpts[det], ad_ckpt=ckpts[f'{det}-asyncdepth'],
                 out_dir=osp.join(paths['figures'], det), num=figures)
-    return _write_results(out, world, iters, train_seed, options, rows_by_detector, gains,
-                          ablations, figure_files)
+    res = _write_results(out, world, iters, train_seed, options, rows_by_detector, gains,
+                         ablations, figure_files)
+    res.update(checkpoints=all_ckpts, configs=all_cfgs)
+    return res
 
 
 def _write_results(out, world, iters, train_seed, options, rows_by_detector, gains,
