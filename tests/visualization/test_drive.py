@@ -114,3 +114,28 @@ def test_boxes_land_where_the_camera_sees_them():
     ys, xs = np.nonzero(bev[..., 1] > 100)
     h = bev.shape[0]
     assert ys.mean() < h / 2 and abs(xs.mean() - h / 2) < 5
+
+
+def test_the_demo_step_maps_the_test_drives_and_films_one(prepared_lyft_past, tmp_path):
+    from projects.synthtown_study.synthtown_study.watch import pick_drive, watch_test_drive
+    raw, out, _ = prepared_lyft_past
+    root = tmp_path / 'data'
+    root.mkdir()
+    os.symlink(raw, root / 'synthtown-lyft')
+    os.symlink(out, root / 'lyft-resplit')
+    opts = dict(data_root=str(root) + '/')
+    opts.update(dict(o.split('=') for o in FAST))
+    opts = {k: int(v) if v.isdigit() else v for k, v in opts.items()}
+    cfg = load_config(AD, opts)
+    ckpt = _ckpt(AD, str(tmp_path / 'ad.pth'), opts['data_root'])
+    res = watch_test_drive(raw, out, cfg, ckpt, str(tmp_path / 'drive'), max_frames=1,
+                           progress=False)
+    assert res['scene'] == pick_drive(osp.join(out, 'lyft_infos_test.pkl'))
+    assert osp.isfile(res['video']) and osp.isfile(res['predictions'])
+    assert set(res['latency']) >= {'query', 'render', 'model'}
+    import mmengine
+
+    from asyncdepth_plugin.datasets.traversals import TraversalMap
+    # every keyframe of the test drives (min_traversals 0 indexes them all)
+    frames = mmengine.load(osp.join(out, 'lyft_infos_test.pkl'))['data_list']
+    assert TraversalMap(res['map']).num_frames == len(frames)

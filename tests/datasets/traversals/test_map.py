@@ -114,3 +114,25 @@ def test_a_corrupt_tile_is_named(tmp_path):
         TraversalMap(d).query(np.eye(4), 1e6, n=1)
     with pytest.raises(MapError, match='manifest.json not found'):
         TraversalMap(str(tmp_path / 'nothing'))
+
+
+def test_build_map_tool_maps_a_split_and_appends_only_new_drives(prepared_lyft_past, tmp_path):
+    import subprocess
+    import sys
+    raw, out, _ = prepared_lyft_past
+    repo = osp.dirname(osp.dirname(osp.dirname(osp.dirname(osp.abspath(__file__)))))
+    infos = osp.join(out, 'lyft_infos_test.pkl')
+    scenes = mmengine.load(infos)['metainfo']['scenes']
+
+    def run(*extra):
+        proc = subprocess.run([sys.executable, 'tools/build_map.py', '--root', raw, '--out',
+                               str(tmp_path / 'm'), *extra], cwd=repo, capture_output=True,
+                              text=True, timeout=600, env=dict(os.environ, PYTHONPATH=repo))
+        return proc
+    first = run('--infos', infos)
+    assert first.returncode == 0, first.stderr[-2000:]
+    assert json.loads(first.stdout.strip().splitlines()[-1])['appended'] == len(scenes)
+    again = json.loads(run('--infos', infos).stdout.strip().splitlines()[-1])
+    assert again['appended'] == 0 and again['skipped'] == len(scenes)
+    bad = run('--infos', str(tmp_path / 'missing.pkl'))
+    assert bad.returncode != 0 and 'missing.pkl' in bad.stderr
