@@ -69,6 +69,8 @@ def test_study_end_to_end_and_resumes(tmp_path, monkeypatch):
     res = study.run_study(out, **kw)
     assert os.stat(ckpt).st_mtime_ns == mtime               # not trained again
     assert calls == ['fcos3d', 'fcos3d', 'fcos3d-asyncdepth']
+    assert res['checkpoints']['fcos3d'] == ckpt            # what the demo's drive step uses
+    assert set(res['configs']) == set(res['checkpoints']) == {'fcos3d', 'fcos3d-asyncdepth'}
     rows = res['rows']['fcos3d']
     assert [r['labels'] for r in rows] == [['fcos3d'], ['fcos3d-asyncdepth']]
     for r in rows:

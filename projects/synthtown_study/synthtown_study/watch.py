@@ -35,7 +35,9 @@ def watch_test_drive(world: str, prepared: str, ad_cfg, ad_ckpt: str, out_dir: s
         and ``map``.
     """
     info = osp.join(prepared, 'lyft_infos_test.pkl')
-    scenes = mmengine.load(info)['metainfo']['scenes']
+    data = mmengine.load(info)
+    # info files from before the scene list: the drives that have an indexed frame
+    scenes = data['metainfo'].get('scenes') or sorted({f['scene'] for f in data['data_list']})
     map_dir = osp.join(out_dir, 'map')
     build_lyft_map(world, map_dir, scenes=scenes, progress=progress)
     scene = scene or pick_drive(info)
