@@ -52,7 +52,7 @@ def words(obj):
 def strip_asyncdepth(cfg):
     d = cfg.to_dict()
     # a stage-2 config starts from its own arm's stage-1 checkpoint
-    # (tests/models/test_paper_configs.py)
+    # (tests/test_paper_configs.py)
     d.pop('load_from', None)
     for key in {k for piece in PIECES for k in Config.fromfile(piece).keys()}:
         d.pop(key, None)
