@@ -21,9 +21,9 @@ CONFIGS = {
     'fcos3d-asyncdepth': 'asyncdepth/fcos3d-asyncdepth_r18-scratch_fpn_head-gn_1xb4-3000it_'
                          'synthtown-lyft-mono3d.py',
     'fcos3d': 'fcos3d/fcos3d_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py',
-    'lss-asyncdepth': 'asyncdepth/lss-asyncdepth_r18-scratch_second_centerhead_1xb2-3000it_'
+    'lss-asyncdepth': 'asyncdepth/lss-asyncdepth_r18-scratch_resnet-bev_centerhead_1xb2-3000it_'
                       'synthtown-lyft.py',
-    'lss': 'lss/lss_r18-scratch_second_centerhead_1xb2-3000it_synthtown-lyft.py',
+    'lss': 'lss/lss_r18-scratch_resnet-bev_centerhead_1xb2-3000it_synthtown-lyft.py',
 }
 
 
