@@ -21,16 +21,16 @@ complete or absent. A missing file, key or a value of the wrong type raises
 """
 import argparse
 import json
-import os
 import os.path as osp
 import sys
-import tempfile
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import matplotlib
 
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
+
+from asyncdepth_plugin.utils import atomic_write  # noqa: E402
 
 __all__ = ['ResultsError', 'load_results', 'plot_gain_by_range', 'plot_nmax',
            'plot_localisation_noise', 'plot_depth_branches', 'make_plots', 'main']
@@ -130,22 +130,10 @@ def _checked(entry: _Entry, required: Sequence[str], command: bool = True) -> No
 
 
 def _save(fig: 'plt.Figure', out_dir: str, name: str) -> str:
-    """Write ``fig`` as ``out_dir/name`` atomically (a temp file in the same folder,
-    then os.replace) and close it."""
-    os.makedirs(out_dir, exist_ok=True)
+    """Write ``fig`` as ``out_dir/name`` atomically (``atomic_write``) and close it."""
     path = osp.join(out_dir, name)
-    fd, tmp = tempfile.mkstemp(dir=out_dir, prefix=f'.{name}.', suffix='.tmp')
     try:
-        with os.fdopen(fd, 'wb') as f:
-            fig.savefig(f, format='png', dpi=110, bbox_inches='tight')
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)        # mkstemp makes it private; a plot is not
-        os.replace(tmp, path)
-    except BaseException:
-        if osp.exists(tmp):
-            os.remove(tmp)
-        raise
+        atomic_write(path, lambda f: fig.savefig(f, format='png', dpi=110, bbox_inches='tight'))
     finally:
         plt.close(fig)
     return path
