@@ -8,8 +8,8 @@ from mmdet3d.registry import MODELS
 from mmengine.config import Config
 
 PAPER = {
-    'lyft': 'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb2-20e_lyft-resplit-mono3d.py',
-    'ithaca365': 'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb2-20e_ithaca365-mono3d.py',
+    'lyft': 'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb4-20e_lyft-resplit-mono3d.py',
+    'ithaca365': 'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb4-20e_ithaca365-mono3d.py',
 }
 
 
@@ -27,6 +27,7 @@ def test_paper_config(name):
     assert m.train_cfg.code_weight == [1.0, 1.0, 0.2, 1.0, 1.0, 1.0, 1.0]
     assert cfg.optim_wrapper.optimizer.lr == 0.002 and cfg.train_cfg.max_epochs == 20
     assert cfg.param_scheduler[1].milestones == [10, 15]
+    assert cfg.train_dataloader.batch_size == 4 and '_4xb4-' in PAPER[name]  # paper: 4 x 4
     classes = ('car', 'pedestrian') if name == 'ithaca365' else (
         'car', 'truck', 'bus', 'bicycle', 'pedestrian')
     assert m.bbox_head.num_classes == len(classes)
@@ -78,7 +79,7 @@ def test_paper_lift_splat_heads_on_0p8_m_cells(name, asyncdepth):
                                            ('asyncdepth', 'fcos3d-asyncdepth')])
 @pytest.mark.parametrize('dataset', ['lyft-resplit', 'ithaca365'])
 def test_fcos3d_stage_2_is_stage_1_fine_tuned_from_its_checkpoint(folder, prefix, dataset):
-    stage1 = f'{prefix}_r101-caffe-dcn_fpn_head-gn_4xb2-20e_{dataset}-mono3d'
+    stage1 = f'{prefix}_r101-caffe-dcn_fpn_head-gn_4xb4-20e_{dataset}-mono3d'
     one = Config.fromfile(osp.join(REPO, 'configs', folder, stage1 + '.py'))
     two = Config.fromfile(osp.join(REPO, 'configs', folder, stage1 + '_finetune.py'))
     assert two.load_from == f'work_dirs/{stage1}/epoch_20.pth'   # stage 1's default work dir

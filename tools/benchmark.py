@@ -30,7 +30,7 @@ CONFIGS = osp.join(osp.dirname(osp.abspath(__file__)), '..', 'configs', 'asyncde
 SYNTHTOWN = osp.join(CONFIGS,
                      'fcos3d-asyncdepth_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py')
 PAPER = osp.join(CONFIGS,
-                 'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb2-20e_lyft-resplit-mono3d.py')
+                 'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb4-20e_lyft-resplit-mono3d.py')
 LSS_SYNTHTOWN = osp.join(CONFIGS, 'lss-asyncdepth_r18-scratch_resnet-bev_centerhead_1xb2-3000it_'
                          'synthtown-lyft.py')
 LSS_PAPER = osp.join(CONFIGS, 'lss-asyncdepth_swin-t_resnet-bev_centerhead_4xb2-20e_'

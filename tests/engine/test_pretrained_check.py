@@ -12,7 +12,7 @@ from asyncdepth_plugin.engine import RequirePretrainedHook, pretrained_problem
 LSS_PAPER = osp.join(REPO, 'configs', 'lss',
                      'lss_swin-t_resnet-bev_centerhead_4xb2-20e_lyft-resplit.py')
 FCOS_PAPER = osp.join(REPO, 'configs', 'asyncdepth',
-                      'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb2-20e_ithaca365-mono3d.py')
+                      'fcos3d-asyncdepth_r101-caffe-dcn_fpn_head-gn_4xb4-20e_ithaca365-mono3d.py')
 LSS_CPU = osp.join(REPO, 'configs', 'lss',
                    'lss_r18-scratch_resnet-bev_centerhead_1xb2-3000it_synthtown-lyft.py')
 

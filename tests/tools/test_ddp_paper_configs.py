@@ -16,7 +16,7 @@ from mmengine.config import Config
 from asyncdepth_plugin.engine import load_config
 
 PAPER = {
-    'fcos3d': ('fcos3d/fcos3d_r101-caffe-dcn_fpn_head-gn_4xb2-20e_ithaca365-mono3d.py',
+    'fcos3d': ('fcos3d/fcos3d_r101-caffe-dcn_fpn_head-gn_4xb4-20e_ithaca365-mono3d.py',
                'fcos3d/fcos3d_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-ithaca365-mono3d.py'),
     'lss': ('lss/lss_swin-t_resnet-bev_centerhead_4xb2-20e_ithaca365.py',
             'lss/lss_r18-scratch_resnet-bev_centerhead_1xb2-3000it_synthtown-ithaca365.py'),

@@ -1,4 +1,4 @@
-# The authors' FCOS3D stage 1: SGD lr 0.002 (4 GPUs x 2 samples), 500-iteration warm-up,
+# The authors' FCOS3D stage 1: SGD lr 0.002 (4 GPUs x 4 images), 500-iteration warm-up,
 # steps at epochs 10 and 15, 20 epochs. Stage 2: load_from the stage-1 run, code_weight all
 # 1, lr 0.001, 20 epochs: configs/fcos3d/*_finetune.py, configs/asyncdepth/*_finetune.py.
 # On the plugin's default runtime (mmdet3d's, with the plugin imported).
@@ -19,4 +19,4 @@ default_hooks = dict(logger=dict(type='LoggerHook', interval=50),
                      checkpoint=dict(type='AtomicCheckpointHook', interval=1, max_keep_ckpts=3),
                      visualization=dict(type='Det3DVisualizationHook', draw=False))
 log_processor = dict(window_size=50, by_epoch=True)
-auto_scale_lr = dict(enable=False, base_batch_size=8)
+auto_scale_lr = dict(enable=False, base_batch_size=16)

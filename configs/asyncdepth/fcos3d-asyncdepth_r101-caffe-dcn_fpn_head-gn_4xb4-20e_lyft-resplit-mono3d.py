@@ -1,6 +1,6 @@
 # FCOS3D + AsyncDepth at the paper's settings on Lyft L5 (geographic re-split), stage 1:
 # the baseline with the authors' depth branch (ResNet-18 + FPN 128, mean over 5).
-_base_ = ['../fcos3d/fcos3d_r101-caffe-dcn_fpn_head-gn_4xb2-20e_lyft-resplit-mono3d.py',
+_base_ = ['../fcos3d/fcos3d_r101-caffe-dcn_fpn_head-gn_4xb4-20e_lyft-resplit-mono3d.py',
           '../_base_/asyncdepth/depth-branch.py', '../_base_/asyncdepth/past-traversals.py']
 model = dict(_base_.depth_branch, type='AsyncDepthFCOSMono3D')
 train_dataloader = dict(dataset=dict(pipeline=_base_.load_train + _base_.past_train + _base_.aug_train + _base_.render + _base_.pack_train))
