@@ -2,11 +2,12 @@
 
     python tools/study.py --preset demo --format lyft --seed 0 --out DIR [--drives N]
         [--detectors fcos3d lss] [--iters N] [--variants down-avg sync-depth ...]
-        [--train-seed S] [--figures 3] [--eval-frame-stride K] [--no-ablation]
-        [--cfg-options KNOB=VALUE ...]
+        [--train-seed S] [--baseline-seeds S ...] [--test-history any past]
+        [--figures 3] [--eval-frame-stride K] [--no-ablation] [--cfg-options KNOB=VALUE ...]
 
 Generates SynthTown, prepares it, trains the baseline and AsyncDepth (and each named
-variant) with the same schedule and seed, evaluates them on the held-out split, runs the
+variant) with the same schedule and seed (the baseline again with each extra seed),
+evaluates them on the held-out split (again on its past-only history), runs the
 test-time ablations, draws Figure 1 / S1, and writes DIR/results.md and DIR/results.json.
 Run it again after a kill: finished stages are skipped, trainings resume.
 """
@@ -19,6 +20,7 @@ from mmengine.config import DictAction
 import asyncdepth_plugin  # noqa: F401  (registers components, applies compat shims)
 from projects.synthtown_study.synthtown_study.study import (
     DETECTOR_CONFIGS,
+    TEST_HISTORIES,
     TRAIN_VARIANTS,
     run_study,
 )
@@ -39,6 +41,12 @@ def parse_args(argv=None):
     p.add_argument('--variants', nargs='*', default=[], choices=sorted(TRAIN_VARIANTS),
                    help='train-time variants of AsyncDepth, as extra rows')
     p.add_argument('--train-seed', type=int, default=0)
+    p.add_argument('--baseline-seeds', type=int, nargs='+', default=[],
+                   help='extra training seeds of the baseline, as rows <detector>-seed<S> '
+                        '(the seed spread)')
+    p.add_argument('--test-history', nargs='+', default=['any'], choices=TEST_HISTORIES,
+                   help="test samples' traversal history: any (the paper's protocol), past "
+                        '(only earlier drives; the same checkpoints evaluated again)')
     p.add_argument('--figures', type=int, default=3, help='test samples drawn (0: none)')
     p.add_argument('--max-eval-samples', type=int, help='evaluate the first N samples only')
     p.add_argument('--eval-frame-stride', type=int, default=1,
@@ -59,7 +67,8 @@ def main(argv=None):
                     eval_frame_stride=a.eval_frame_stride,
                     ablation_cells=[] if a.no_ablation else None, options=a.cfg_options,
                     figures=a.figures,
-                    workers=a.workers, configs_dir=osp.join(_paths.REPO, 'configs'))
+                    workers=a.workers, configs_dir=osp.join(_paths.REPO, 'configs'),
+                    baseline_seeds=a.baseline_seeds, test_histories=a.test_history)
     print(open(res['results']).read())
     print('written:')
     for path in [res['results'], res['json']] + list(res['ablation'].values()) + res['figures']:

@@ -4,7 +4,9 @@ import json
 import os
 import os.path as osp
 
+import mmengine
 import pytest
+import torch
 from conftest import REPO, run_python
 from mmcv.transforms import Compose
 from mmengine.config import Config
@@ -112,14 +114,53 @@ def test_study_end_to_end_and_resumes(tmp_path, monkeypatch):
     assert 'written' in proc.stdout
 
 
-def test_study_runs_the_lift_splat_pair(tmp_path):
-    res = study.run_study(str(tmp_path / 'study'), preset='tiny', fmt='lyft', seed=0,
+def test_study_runs_the_lift_splat_pair(tmp_path, monkeypatch):
+    """The Lift-Splat pair, a second baseline seed, and the same checkpoints evaluated
+    again on the past-only test history."""
+    seen = []
+    real_eval = study.evaluate_model
+
+    def recording(model, cfg, *args, **kwargs):
+        seen.append((kwargs['method'], cfg.test_dataloader.dataset.ann_file,
+                     cfg.test_evaluator.ann_file))
+        return real_eval(model, cfg, *args, **kwargs)
+
+    monkeypatch.setattr(study, 'evaluate_model', recording)
+    out = str(tmp_path / 'study')
+    res = study.run_study(out, preset='tiny', fmt='lyft', seed=0,
                           detectors=['lss'], iters=2, max_eval_samples=2,
                           ablation_cells=CELLS[:1], figures=1, workers=1, progress=False,
-                          configs_dir=CONFIGS)
-    rows = res['rows']['lss']
-    assert [r['labels'] for r in rows] == [['lss'], ['lss-asyncdepth']]
-    assert all(0.0 <= r['DS'] <= 1.0 for r in rows)
-    assert osp.isfile(osp.join(str(tmp_path), 'study', 'train', 'lss-asyncdepth', 'iter_2.pth'))
-    assert 'lss-asyncdepth' in open(res['results']).read()
+                          configs_dir=CONFIGS, baseline_seeds=[1],
+                          test_histories=('any', 'past'))
+    names = ['lss', 'lss-asyncdepth', 'lss-seed1']
+    assert [r['labels'] for r in res['rows']['lss']] == [[n] for n in names]
+    assert [r['labels'] for r in res['rows']['lss@past']] == [[f'{n}@past'] for n in names]
+    assert all(0.0 <= r['DS'] <= 1.0 for r in res['rows']['lss'])
+    # the past rows are the same checkpoints on the past-only infos (dataset and metric)
+    for method, ann_file, metric_ann in seen:
+        infos = 'lyft-resplit-past/' if method.endswith('@past') else 'lyft-resplit/'
+        assert ann_file == infos + 'lyft_infos_test.pkl'
+        assert metric_ann == osp.join(out, 'data', infos, 'lyft_infos_test.pkl')
+    assert sorted(m for m, _, _ in seen) == sorted(names + [f'{n}@past' for n in names])
+    infos = mmengine.load(osp.join(out, 'data', 'lyft-resplit-past', 'lyft_infos_test.pkl'))
+    assert infos['metainfo']['history'] == 'past' and infos['data_list']
+    for info in infos['data_list']:
+        for trav in info['past_traversals']:
+            assert max(trav['timestamps']) < info['timestamp']
+    # the extra seed trained another baseline from the same config
+    w0, w1 = (torch.load(res['checkpoints'][n], map_location='cpu', weights_only=False)
+              ['state_dict'] for n in ('lss', 'lss-seed1'))
+    assert w0.keys() == w1.keys() and any(not torch.equal(w0[k], w1[k]) for k in w0)
+    saved = json.load(open(res['json']))
+    assert saved['baseline_seed_spread']['lss'] == pytest.approx(
+        abs(res['rows']['lss'][0]['mAP'] - res['rows']['lss'][2]['mAP']))
+    text = open(res['results']).read()
+    assert 'lss-seed1@past' in text and 'past-only history' in text
+    assert osp.isfile(osp.join(out, 'train', 'lss-asyncdepth', 'iter_2.pth'))
     assert res['figures'] == []                # the pictures draw monocular samples only
+    with pytest.raises(ValueError, match='baseline_seeds'):
+        study.run_study(out, preset='tiny', fmt='lyft', seed=0, detectors=['lss'], iters=2,
+                        configs_dir=CONFIGS, baseline_seeds=[0])
+    with pytest.raises(ValueError, match='test_histories'):
+        study.run_study(out, preset='tiny', fmt='lyft', seed=0, detectors=['lss'], iters=2,
+                        configs_dir=CONFIGS, test_histories=('future', ))

@@ -5,9 +5,13 @@ last checkpoint):
 
 1. ``world``: SynthTown (``make_synthetic``) in ``OUT/data/synthtown-<format>``;
 2. ``data``: ``create_data`` into ``OUT/data/<lyft-resplit | ithaca365>``;
+   (and, per extra test history, ``OUT/data/<prepared>-<history>``: the same world
+   indexed with ``history='past'``, whose test samples have earlier drives only);
 3. ``train/<run>``: every run (the baseline, AsyncDepth, and each named train-time
-   variant of AsyncDepth) with the same schedule and seed, in ``OUT/train/<run>``;
-4. ``eval/<run>``: the paper's metric on the held-out split (``OUT/eval/<run>``);
+   variant of AsyncDepth) with the same schedule and seed, in ``OUT/train/<run>``, and
+   the baseline again with each extra training seed (``<detector>-seed<S>``);
+4. ``eval/<run>``: the paper's metric on the held-out split (``OUT/eval/<run>``; on an
+   extra test history ``OUT/eval/<run>@<history>``, the same checkpoints);
 5. ``ablate``: the test-time ablations of the AsyncDepth checkpoint (``OUT/ablate``);
 6. ``figures``: Figure 1 / S1 pictures of a few test samples (``OUT/figures``);
 7. ``OUT/results.md`` / ``results.json``: the paper-layout tables.
@@ -66,6 +70,9 @@ TRAIN_VARIANTS = {
 }
 
 _PREPARED = dict(lyft='lyft-resplit', ithaca365='ithaca365')
+# the test info file of each layout, relative to its prepared folder
+_TEST_INFOS = dict(lyft='lyft_infos_test.pkl', ithaca365='ithaca365_infos_test.pkl')
+TEST_HISTORIES = ('any', 'past')
 
 
 def study_paths(out: str, fmt: str) -> Dict[str, str]:
@@ -135,7 +142,7 @@ def _train(name, cfg, paths, stages, settings):
 
 def _evaluate(name, cfg, ckpt, paths, stages, max_samples, frame_stride, progress):
     info = stages.get(f'eval/{name}')
-    out = osp.join(paths['eval'], name)
+    out = osp.join(paths['eval'], name.replace('@', '_at_'))
     subset = dict(max_samples=max_samples, frame_stride=frame_stride)
     if info is not None and info.get('checkpoint') == ckpt and info.get('subset') == subset:
         return load_metrics(osp.join(out, 'metrics.json'))
@@ -152,7 +159,9 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
               max_eval_samples: Optional[int] = None, eval_frame_stride: int = 1,
               ablation_cells=None, options: Optional[dict] = None,
               figures: int = 3, workers: int = 2, progress: bool = True,
-              drives: Optional[int] = None, configs_dir: Optional[str] = None) -> dict:
+              drives: Optional[int] = None, configs_dir: Optional[str] = None,
+              baseline_seeds: Sequence[int] = (),
+              test_histories: Sequence[str] = ('any', )) -> dict:
     """Run (or continue) the study; returns what it wrote.
 
     Args:
@@ -181,6 +190,16 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
             which caps what ``num_traversals=5`` and the N_max ablation can show.
         configs_dir: The folder that holds the configs of :data:`DETECTOR_CONFIGS`
             (the repository's ``configs/``; ``tools/study.py`` passes it).
+        baseline_seeds: Extra training seeds of the baseline (``<detector>-seed<S>``
+            rows, for the seed spread: the largest minus the smallest baseline mAP).
+        test_histories: Histories of the test samples' traversals (:data:`TEST_HISTORIES`;
+            ``'any'``: the paper's protocol, the study's data). ``'past'`` prepares the
+            world again with only drives recorded before each sample and evaluates every
+            checkpoint on it too (one table per history). The checkpoints are the same:
+            training is offline, so a drive recorded after a training sample is data a
+            deployed model may have learnt from; only the test samples' history must be
+            the past. Under ``'past'`` a test sample needs ``min_traversals`` (2) earlier
+            drives, so its test set is a subset; the baseline is evaluated on it too.
 
     Returns:
         dict: ``results`` (markdown path), ``json``, ``rows``, ``ablation``, ``figures``,
@@ -197,6 +216,13 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
     unknown = [v for v in variants if v not in TRAIN_VARIANTS]
     if unknown:
         raise KeyError(f'unknown variants {unknown}; known: {sorted(TRAIN_VARIANTS)}')
+    unknown = [h for h in test_histories if h not in TEST_HISTORIES]
+    if unknown or not test_histories:
+        raise ValueError(f'test_histories must be among {TEST_HISTORIES}, got '
+                         f'{list(test_histories)}')
+    if len(set(baseline_seeds)) != len(baseline_seeds) or train_seed in baseline_seeds:
+        raise ValueError(f'baseline_seeds {list(baseline_seeds)} must differ from each other '
+                         f'and from train_seed {train_seed}')
     if drives is not None and (int(drives) != drives or drives < 2):
         raise ValueError(f'drives must be an integer >= 2 (a place needs a past drive), '
                          f'got {drives!r}')
@@ -223,29 +249,49 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
         # its own folder, unmarked: an output there is from a run stopped before the marker
         create(paths['world'], paths['prepared'], progress=progress, overwrite=True)
         stages.done('data', dict(prepared=paths['prepared']))
+    for history in test_histories:
+        if history != 'any' and stages.get(f'data-{history}') is None:
+            create = create_lyft if fmt == 'lyft' else create_ithaca365
+            create(paths['world'], f'{paths["prepared"]}-{history}', progress=progress,
+                   overwrite=True, history=history)
+            stages.done(f'data-{history}', dict(prepared=f'{paths["prepared"]}-{history}'))
 
     rows_by_detector, ablations, figure_files, gains = {}, {}, [], {}
-    all_ckpts, all_cfgs = {}, {}
+    all_ckpts, all_cfgs, spreads = {}, {}, {}
     for det in detectors:
         base_cfg, ad_cfg = (osp.join(configs_dir, c.format(fmt=fmt))
                             for c in DETECTOR_CONFIGS[det])
-        runs = [(f'{det}', base_cfg, {}), (f'{det}-asyncdepth', ad_cfg, {})]
-        runs += [(f'{det}-asyncdepth-{v}', ad_cfg, TRAIN_VARIANTS[v]) for v in variants]
-        entries, ckpts, cfgs = [], {}, {}
-        for name, config, overrides in runs:
-            cfg = _run_cfg(config, paths, iters, {**options, **overrides}, train_seed)
+        runs = [(f'{det}', base_cfg, {}, train_seed),
+                (f'{det}-asyncdepth', ad_cfg, {}, train_seed)]
+        runs += [(f'{det}-asyncdepth-{v}', ad_cfg, TRAIN_VARIANTS[v], train_seed)
+                 for v in variants]
+        runs += [(f'{det}-seed{s}', base_cfg, {}, s) for s in baseline_seeds]
+        entries, ckpts, cfgs = {h: [] for h in test_histories}, {}, {}
+        for name, config, overrides, seed in runs:
+            cfg = _run_cfg(config, paths, iters, {**options, **overrides}, seed)
             cfgs[name] = cfg
-            settings = dict(config=osp.basename(config), iters=iters, seed=train_seed,
+            settings = dict(config=osp.basename(config), iters=iters, seed=seed,
                             options={**options, **overrides})
             ckpts[name] = _train(name, cfg, paths, stages, json.loads(json.dumps(settings)))
-            res = _evaluate(name, cfg, ckpts[name], paths, stages, max_eval_samples,
-                            eval_frame_stride, progress)
-            entries.append(([name], res))
+            for history in test_histories:
+                run = name if history == 'any' else f'{name}@{history}'
+                test_cfg = cfg if history == 'any' else _run_cfg(
+                    config, paths, iters, {**options, **overrides, 'test_ann_file':
+                                           f'{_PREPARED[fmt]}-{history}/{_TEST_INFOS[fmt]}'},
+                    seed)
+                res = _evaluate(run, test_cfg, ckpts[name], paths, stages, max_eval_samples,
+                                eval_frame_stride, progress)
+                entries[history].append(([run], res))
         all_ckpts.update(ckpts)
         all_cfgs.update(cfgs)
-        rows = comparison_rows(entries)
-        rows_by_detector[det] = rows
-        gains[det] = gain_summary(rows[0], rows[1])
+        for history in test_histories:
+            key = det if history == 'any' else f'{det}@{history}'
+            rows = comparison_rows(entries[history])
+            rows_by_detector[key] = rows
+            gains[key] = gain_summary(rows[0], rows[1])
+            seeds = [rows[0]] + rows[len(rows) - len(baseline_seeds):] if baseline_seeds else []
+            if seeds:
+                spreads[key] = max(r['mAP'] for r in seeds) - min(r['mAP'] for r in seeds)
         if ablation_cells is None or len(ablation_cells):
             ablations[det] = run_ablation(
                 ad_cfg, ckpts[f'{det}-asyncdepth'], osp.join(paths['ablate'], det),
@@ -258,13 +304,13 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                 base_ckpt=ckpts[det], ad_ckpt=ckpts[f'{det}-asyncdepth'],
                 out_dir=osp.join(paths['figures'], det), num=figures)
     res = _write_results(out, world, iters, train_seed, options, rows_by_detector, gains,
-                         ablations, figure_files)
+                         ablations, figure_files, spreads)
     res.update(checkpoints=all_ckpts, configs=all_cfgs)
     return res
 
 
 def _write_results(out, world, iters, train_seed, options, rows_by_detector, gains,
-                   ablations, figure_files):
+                   ablations, figure_files, spreads):
     md = [f'# SynthTown study: preset {world["preset"]}, {world["format"]} layout, world '
           f'seed {world["seed"]}'
           + (f', {world["drives"]} drives a route' if 'drives' in world else ''), '',
@@ -274,9 +320,16 @@ def _write_results(out, world, iters, train_seed, options, rows_by_detector, gai
           '(AP in %).' + (f' Options: `{options}`.' if options else ''), '']
     for det, rows in rows_by_detector.items():
         g = gains[det]
-        md += [f'## {det}: baseline vs +AsyncDepth (Table I / II layout)', '',
+        title = det.split('@')[0]
+        if '@' in det:
+            title += (f', test samples with {det.split("@")[1]}-only history (the same '
+                      'checkpoints)')
+        md += [f'## {title}: baseline vs +AsyncDepth (Table I / II layout)', '',
                format_comparison(rows, ['Method']), '',
                'Gain of AsyncDepth: ' + ', '.join(f'{k} {v:+.2f}' for k, v in g.items()), '']
+        if det in spreads:
+            md += [f'Baseline seed spread (largest minus smallest mAP): '
+                   f'{100 * spreads[det]:.2f}', '']
         if det in ablations:
             md += [f'Test-time ablations: `{osp.relpath(ablations[det]["markdown"], out)}`',
                    '', open(ablations[det]['markdown']).read().split('\n', 2)[-1], '']
@@ -286,6 +339,7 @@ def _write_results(out, world, iters, train_seed, options, rows_by_detector, gai
     md_path, json_path = osp.join(out, 'results.md'), osp.join(out, 'results.json')
     dump_atomic(dict(world=world, iters=iters, train_seed=train_seed, options=options,
                      rows={d: r for d, r in rows_by_detector.items()}, gains=gains,
+                     baseline_seed_spread=spreads,
                      ablation={d: a['json'] for d, a in ablations.items()},
                      figures=figure_files), json_path)
     atomic_write(md_path, lambda f: f.write(text.encode()))
