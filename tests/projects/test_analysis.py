@@ -15,6 +15,7 @@ from projects.synthtown_study.synthtown_study.analysis import (
     dump_frames,
     far_predictions,
     hidden_cars,
+    nearest_predictions,
     reevaluate,
     score_ranking,
 )
@@ -88,6 +89,38 @@ def test_far_predictions_main_prints_the_shares(far_case, tmp_path, capsys):
     assert line == ('base: far car GT 2, of which 1 without a LiDAR point; 5 far car '
                     'predictions >= 0.4: evaluated 20.0%, zero_pts 20.0%, other_range 20.0%, '
                     'other_class 20.0%, nothing 20.0%')
+
+
+# ---------------------------------------------------------------- nearest_predictions
+
+@pytest.fixture
+def near_case():
+    gts = [boxes('a', [(10, 0), (20, 0), (0, 55), (5, 5)], [PED, PED, PED, PED],
+                 num_pts=[3, 3, 3, 0]),
+           boxes('b', [(30, 0)], [PED], num_pts=[4])]
+    preds = [boxes('a', [(10.3, 0), (21.5, 0), (5, 5), (20, 0)], [PED, PED, PED, CAR],
+                   scores=[0.11, 0.10, 0.12, 0.9])]       # frame b: no predictions
+    return gts, preds
+
+
+def test_nearest_predictions_counts_evaluated_boxes_and_same_class_predictions(near_case):
+    st = nearest_predictions.nearest_prediction_stats(*near_case, CLASSES, 'pedestrian')
+    # the box at 55 m and the one without a point are left out; the car on (20, 0) does
+    # not count for the pedestrian there; frame b has no prediction at all
+    assert st['gt'] == 3 and st['preds'] == 3
+    assert st['within_0.5'] == pytest.approx(1 / 3) and st['within_2'] == pytest.approx(2 / 3)
+    assert st['within_4'] == pytest.approx(2 / 3)
+    assert st['median_dist'] == pytest.approx(1.5)
+    assert (st['score_p50'], st['score_max']) == pytest.approx((0.11, 0.12))
+
+
+def test_nearest_predictions_main_prints_a_line_per_class(near_case, tmp_path, capsys):
+    assert nearest_predictions.main([dump(tmp_path, 'lss', *near_case)]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[1] == ('lss pedestrian: 3 boxes, nearest prediction median 1.50 m '
+                        '(<0.5 m 33 % <1 m 33 % <2 m 67 % <4 m 67 %); 3 predictions, '
+                        'score p50 0.110 p99 0.120 max 0.120')
+    assert lines[0].startswith('lss car: 0 boxes')
 
 
 def test_a_dump_argument_needs_a_label_and_a_path():
