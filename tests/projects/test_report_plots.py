@@ -16,7 +16,7 @@ from projects.synthtown_study.synthtown_study.report_plots import ResultsError, 
 RESULTS = osp.join(REPO, 'projects', 'synthtown_study', 'results')
 PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
 PLOTS = {'gain_by_range_fcos3d.png', 'gain_by_range_lift-splat.png', 'nmax.png',
-         'localisation_noise.png', 'depth_branches_latency.png'}
+         'localisation_noise.png', 'depth_branches_latency.png', 'history.png'}
 
 
 def _results_copy(tmp_path, name=None, edit=None):
@@ -73,6 +73,8 @@ def _drop(path):
     ('depth_branches.json', ['groups', 0, 'branches', 3, 'latency_overhead_pct', '384x800'],
      'groups[0].branches[3].latency_overhead_pct.384x800'),
     ('depth_branches.json', ['groups'], 'groups'),
+    ('history.json', ['settings', 0, 'past', 'asyncdepth', 'car_30_50'],
+     'settings[0].past.asyncdepth.car_30_50'),
 ])
 def test_a_missing_key_names_the_file_and_the_key(tmp_path, name, path, key):
     results = _results_copy(tmp_path, name, _drop(path))

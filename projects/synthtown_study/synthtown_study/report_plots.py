@@ -13,7 +13,9 @@ seeds and command) and writes one PNG per plot to ``--out``:
 - ``localisation_noise.png``: mAP and car AP against test-time translation noise
   (``localisation_noise.json``);
 - ``depth_branches_latency.png``: mAP against the latency of each depth branch
-  (``depth_branches.json``).
+  (``depth_branches.json``);
+- ``history.png``: the gain of AsyncDepth when the test samples' traversals may be any
+  drive (the paper's protocol) and when they are earlier drives only (``history.json``).
 
 Every PNG is written to a temporary file in ``--out`` and renamed, so a plot on disk is
 complete or absent. A missing file, key or a value of the wrong type raises
@@ -33,14 +35,17 @@ import matplotlib.pyplot as plt  # noqa: E402
 from asyncdepth_plugin.utils import atomic_write  # noqa: E402
 
 __all__ = ['ResultsError', 'load_results', 'plot_gain_by_range', 'plot_nmax',
-           'plot_localisation_noise', 'plot_depth_branches', 'make_plots', 'main']
+           'plot_localisation_noise', 'plot_depth_branches', 'plot_history', 'make_plots',
+           'main']
 
 COMPARISONS = 'detector_comparisons.json'
 NMAX = 'nmax.json'
 NOISE = 'localisation_noise.json'
 BRANCHES = 'depth_branches.json'
+HISTORY = 'history.json'
 RANGE_METRICS = [('car_0_30', 'car 0-30 m'), ('car_30_50', 'car 30-50 m'),
                  ('pedestrian_0_50', 'pedestrian 0-50 m')]
+HISTORY_METRICS = [('mAP', 'mAP 0-50 m')] + RANGE_METRICS
 DETECTOR_FILES = {'FCOS3D': 'gain_by_range_fcos3d.png',
                   'Lift-Splat': 'gain_by_range_lift-splat.png'}
 
@@ -168,7 +173,7 @@ def plot_gain_by_range(results_dir: str, out_dir: str) -> List[str]:
         ax.set_xticks(range(len(labels)))
         ax.set_xticklabels(labels, fontsize=7)
         ax.set_ylabel('AsyncDepth - baseline (AP points)')
-        ax.set_title(f'{detector}: gain by range (one training seed per model)')
+        ax.set_title(f'{detector}: gain by range (one AsyncDepth training seed per setting)')
         ax.legend(fontsize=8)
         ax.grid(axis='y', alpha=0.3)
         written.append(_save(fig, out_dir, name))
@@ -289,11 +294,44 @@ def plot_depth_branches(results_dir: str, out_dir: str) -> str:
     return _save(fig, out_dir, 'depth_branches_latency.png')
 
 
+def plot_history(results_dir: str, out_dir: str) -> str:
+    """Per setting, the gain of AsyncDepth (mAP, car AP by range, pedestrian AP) under
+    the two test histories: any drive (hatched) and earlier drives only (solid)."""
+    top = load_results(results_dir, HISTORY)
+    settings = top.entries('settings')
+    fig, axes = plt.subplots(1, len(settings), figsize=(4.8 * len(settings), 4.2),
+                             squeeze=False)
+    width = 0.38
+    for ax, st in zip(axes[0], settings):
+        _checked(st, ['id', 'label', 'training_seeds'])
+        for h, (history, style) in enumerate([('any', dict(hatch='//', alpha=0.55)),
+                                              ('past', dict())]):
+            res = st.sub(history)
+            res.get('test_samples')
+            base, ad = res.sub('baseline'), res.sub('asyncdepth')
+            gains = [ad.num(k) - base.num(k) for k, _ in HISTORY_METRICS]
+            xs = [i + (h - 0.5) * width for i in range(len(HISTORY_METRICS))]
+            ax.bar(xs, gains, width, color=[f'C{i}' for i in range(len(gains))],
+                   edgecolor='black', linewidth=0.5,
+                   label=f'{history} ({res.num("test_samples"):.0f} test samples)', **style)
+        ax.axhline(0.0, color='black', linewidth=0.8)
+        ax.set_xticks(range(len(HISTORY_METRICS)))
+        ax.set_xticklabels([t for _, t in HISTORY_METRICS], fontsize=7)
+        ax.set_ylabel('AsyncDepth - baseline (AP points)')
+        ax.set_title(st.text('label'), fontsize=9)
+        ax.legend(fontsize=7, title='test history', title_fontsize=7)
+        ax.grid(axis='y', alpha=0.3)
+    fig.suptitle('Past-only history at test time: the same checkpoints, the gain under each '
+                 'history', fontsize=10)
+    fig.tight_layout()
+    return _save(fig, out_dir, 'history.png')
+
+
 def make_plots(results_dir: str, out_dir: str) -> List[str]:
     """Every plot of the report; returns the written paths."""
     return (plot_gain_by_range(results_dir, out_dir)
             + [plot_nmax(results_dir, out_dir), plot_localisation_noise(results_dir, out_dir),
-               plot_depth_branches(results_dir, out_dir)])
+               plot_depth_branches(results_dir, out_dir), plot_history(results_dir, out_dir)])
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
