@@ -106,6 +106,12 @@ class _Stages:
         return info
 
 
+def _at(name, history, sep='@'):
+    """``name`` for the paper's history ('any'), ``name<sep><history>`` for another: the
+    stage, run, table and folder names of a test history."""
+    return name if history == 'any' else f'{name}{sep}{history}'
+
+
 def _run_cfg(config, paths, iters, overrides, seed):
     options = dict(overrides, data_root=paths['data'] + '/')
     if iters is not None:
@@ -244,17 +250,15 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                              fmt=fmt, seed=seed, workers=workers, progress=progress,
                              preview=True)
         stages.done('world', world)
-    if stages.get('data') is None:
-        create = create_lyft if fmt == 'lyft' else create_ithaca365
-        # its own folder, unmarked: an output there is from a run stopped before the marker
-        create(paths['world'], paths['prepared'], progress=progress, overwrite=True)
-        stages.done('data', dict(prepared=paths['prepared']))
-    for history in test_histories:
-        if history != 'any' and stages.get(f'data-{history}') is None:
-            create = create_lyft if fmt == 'lyft' else create_ithaca365
-            create(paths['world'], f'{paths["prepared"]}-{history}', progress=progress,
-                   overwrite=True, history=history)
-            stages.done(f'data-{history}', dict(prepared=f'{paths["prepared"]}-{history}'))
+    create = create_lyft if fmt == 'lyft' else create_ithaca365
+    for history in dict.fromkeys(('any', *test_histories)):     # training reads 'any'
+        stage, prepared = _at('data', history), _at(paths['prepared'], history, '-')
+        if stages.get(stage) is None:
+            # its own folder, unmarked: an output there is from a run stopped before the
+            # marker
+            create(paths['world'], prepared, progress=progress, overwrite=True,
+                   history=history)
+            stages.done(stage, dict(prepared=prepared))
 
     rows_by_detector, ablations, figure_files, gains = {}, {}, [], {}
     all_ckpts, all_cfgs, spreads = {}, {}, {}
@@ -274,18 +278,18 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                             options={**options, **overrides})
             ckpts[name] = _train(name, cfg, paths, stages, json.loads(json.dumps(settings)))
             for history in test_histories:
-                run = name if history == 'any' else f'{name}@{history}'
+                run = _at(name, history)
                 test_cfg = cfg if history == 'any' else _run_cfg(
                     config, paths, iters, {**options, **overrides, 'test_ann_file':
-                                           f'{_PREPARED[fmt]}-{history}/{_TEST_INFOS[fmt]}'},
-                    seed)
+                                           f'{_at(_PREPARED[fmt], history, "-")}/'
+                                           f'{_TEST_INFOS[fmt]}'}, seed)
                 res = _evaluate(run, test_cfg, ckpts[name], paths, stages, max_eval_samples,
                                 eval_frame_stride, progress)
                 entries[history].append(([run], res))
         all_ckpts.update(ckpts)
         all_cfgs.update(cfgs)
         for history in test_histories:
-            key = det if history == 'any' else f'{det}@{history}'
+            key = _at(det, history)
             rows = comparison_rows(entries[history])
             rows_by_detector[key] = rows
             gains[key] = gain_summary(rows[0], rows[1])
