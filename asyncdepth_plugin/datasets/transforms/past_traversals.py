@@ -77,6 +77,13 @@ class LoadPastTraversals(BaseTransform):
     ``num_traversals=0`` (the paper's N_max = 0 row) loads nothing and gives one empty,
     masked slot, so the detector sees its "no past" input.
 
+    Traversal dropout (beyond the paper, training only): with ``traversal_dropout=p > 0``
+    a share p of the samples loads no traversal at all (every slot masked, the input of
+    a road without history) and each of the others loads a count drawn uniformly from
+    1 to ``num_traversals`` (capped by what the sample has), so that one model learns
+    every history from none to N. The draws come from numpy's global generator, which
+    the plugin's dataset seeds per sample position: a resumed run draws the same counts.
+
     Required keys: ``past_traversals`` (list of dicts with ``frames``: store tokens),
     ``traversal_store``, ``lidar2global`` (4, 4).
     Added keys: ``past_points`` (list of T float32 arrays (P_t, 3), current LiDAR frame),
@@ -98,11 +105,14 @@ class LoadPastTraversals(BaseTransform):
             read through (:mod:`mmengine.fileio`), as mmdet3d's loaders take them, e.g.
             ``dict(backend='petrel', path_mapping=...)``. Defaults to None: inferred from
             the store path (the local disk for plain paths).
+        traversal_dropout (float): Share of the samples loaded with no traversal; when
+            above 0 the others load a random count from 1 to ``num_traversals``. Only
+            with ``select='random'`` (training). Defaults to 0 (the paper's recipe).
     """
 
     def __init__(self, num_traversals: int = 5, select: str = 'first',
                  top_k: Optional[int] = None, fill: str = 'mask', cache_mb: float = 512.0,
-                 backend_args: Optional[dict] = None):
+                 backend_args: Optional[dict] = None, traversal_dropout: float = 0.0):
         if int(num_traversals) != num_traversals or num_traversals < 0:
             raise ValueError(f'num_traversals must be an integer >= 0, got {num_traversals!r}')
         num_traversals = int(num_traversals)
@@ -110,8 +120,23 @@ class LoadPastTraversals(BaseTransform):
             raise ValueError(f"select must be 'random' or 'first', got {select!r}")
         if fill not in ('mask', 'repeat'):
             raise ValueError(f"fill must be 'mask' or 'repeat', got {fill!r}")
+        if top_k is not None and (int(top_k) != top_k or top_k < 1):
+            raise ValueError(f'top_k must be None or an integer >= 1, got {top_k!r}')
+        try:
+            traversal_dropout = float(traversal_dropout)
+        except (TypeError, ValueError):
+            raise ValueError('traversal_dropout must be a number in [0, 1), got '
+                             f'{traversal_dropout!r}') from None
+        if not 0.0 <= traversal_dropout < 1.0:
+            raise ValueError('traversal_dropout must be in [0, 1) (the share of samples '
+                             f'without traversals), got {traversal_dropout!r}')
+        if traversal_dropout > 0 and select != 'random':
+            raise ValueError("traversal_dropout is a training augmentation: it needs "
+                             f"select='random', got select={select!r} (test pipelines set "
+                             'the count with num_traversals)')
         self.num_traversals, self.select, self.top_k, self.fill = (num_traversals, select,
                                                                    top_k, fill)
+        self.traversal_dropout = traversal_dropout
         self.backend_args = backend_args
         self.cache = FrameCache(cache_mb, backend_args=backend_args)
 
@@ -119,7 +144,11 @@ class LoadPastTraversals(BaseTransform):
         if self.select == 'first':
             return list(travs[:self.num_traversals])
         pool = list(travs[:self.top_k]) if self.top_k else list(travs)
-        k = min(self.num_traversals, len(pool))
+        k = self.num_traversals
+        if self.traversal_dropout > 0 and k > 0:
+            k = 0 if np.random.random() < self.traversal_dropout else \
+                int(np.random.randint(1, k + 1))
+        k = min(k, len(pool))
         idx = np.random.permutation(len(pool))[:k]
         return [pool[i] for i in idx]
 
@@ -141,6 +170,7 @@ class LoadPastTraversals(BaseTransform):
     def __repr__(self):
         return (f'{self.__class__.__name__}(num_traversals={self.num_traversals}, '
                 f'select={self.select!r}, top_k={self.top_k}, fill={self.fill!r}, '
+                f'traversal_dropout={self.traversal_dropout:g}, '
                 f'cache_mb={self.cache.max_bytes / 2**20:g}, '
                 f'backend_args={self.backend_args})')
 
