@@ -37,20 +37,20 @@ from mmengine.dataset import Compose, pseudo_collate
 from mmengine.infer import BaseInferencer
 from mmengine.registry import init_default_scope
 
+from ..datasets.frame_samples import frame_samples, is_mono_pipeline
 from ..datasets.traversals.map import TraversalMap
 from ..engine.model_loading import default_device, load_model
 
 __all__ = ['AsyncDepthInferencer', 'frame_input']
 
-_MONO = ('LoadImageFromFileMono3D', 'mmdet3d.LoadImageFromFileMono3D')
 _STAGES = {'MapPastTraversals': 'query', 'AsyncDepthRenderer': 'render'}
 
 
 def frame_input(info: dict, data_root: str = '') -> dict:
-    """An inferencer input from an info-file frame (tools/create_data.py): image paths
-    under ``data_root``, calibration, pose, time and drive name."""
+    """An inferencer input from an info-file frame (tools/create_data.py): the cameras'
+    records (image paths under ``data_root``, calibration), pose, time and drive name."""
     import os.path as osp
-    return dict(images={cam: dict(img_path=osp.join(data_root, img['img_path']),
+    return dict(images={cam: dict(img, img_path=osp.join(data_root, img['img_path']),
                                   cam2img=np.asarray(img['cam2img']),
                                   lidar2cam=np.asarray(img['lidar2cam']))
                         for cam, img in info['images'].items()},
@@ -112,7 +112,7 @@ class AsyncDepthInferencer(BaseInferencer):
         init_default_scope(cfg.get('default_scope', 'mmdet3d'))
         ds = cfg.test_dataloader.dataset
         steps = copy.deepcopy(list(ds.pipeline))
-        self.mono = any(isinstance(t, dict) and t.get('type') in _MONO for t in steps)
+        self.mono = is_mono_pipeline(steps)
         self.box_type_3d = CameraInstance3DBoxes if self.mono else LiDARInstance3DBoxes
         self.box_mode_3d = Box3DMode.CAM if self.mono else Box3DMode.LIDAR
         self.uses_map = False
@@ -137,39 +137,23 @@ class AsyncDepthInferencer(BaseInferencer):
 
     # ------------------------------------------------------------------ inputs
     def _samples(self, frame: dict) -> List[dict]:
-        """The pipeline inputs of one frame (one per camera for monocular configs), as
-        the dataset would give them."""
+        """The pipeline inputs of one frame (one per camera for monocular configs): the
+        dataset's own frame-to-sample step on the frame as an info entry."""
         for key in ('images', 'ego2global', 'lidar2ego', 'timestamp'):
             if key not in frame:
                 raise KeyError(f'inferencer input {frame.get("token", "")!r} lacks {key!r}')
-        e2g = np.asarray(frame['ego2global'], np.float64)
-        l2e = np.asarray(frame['lidar2ego'], np.float64)
-        images = {cam: dict(img, cam2img=np.asarray(img['cam2img']).tolist(),
-                            lidar2cam=np.asarray(img['lidar2cam']).tolist())
-                  for cam, img in frame['images'].items()}
-        base = dict(ego2global=e2g.tolist(), lidar2global=(e2g @ l2e).tolist(),
+        info = dict(images={cam: dict(img, cam2img=np.asarray(img['cam2img']).tolist(),
+                                      lidar2cam=np.asarray(img['lidar2cam']).tolist())
+                            for cam, img in frame['images'].items()},
+                    ego2global=np.asarray(frame['ego2global'], np.float64).tolist(),
+                    lidar_points=dict(lidar2ego=np.asarray(frame['lidar2ego'],
+                                                           np.float64).tolist()),
                     timestamp=float(frame['timestamp']), scene=frame.get('scene'),
-                    token=frame.get('token'), sample_idx=frame.get('sample_idx', 0),
-                    lidar_points=dict(lidar2ego=l2e.tolist()),
-                    box_type_3d=self.box_type_3d, box_mode_3d=self.box_mode_3d)
-        if not self.mono:
-            return [dict(copy.deepcopy(base), images=copy.deepcopy(images))]
-        out = []
-        for cam, img in images.items():
-            s = copy.deepcopy(base)
-            s.update(images={cam: copy.deepcopy(img)}, cam_name=cam, img_path=img['img_path'],
-                     lidar2cam=np.asarray(img['lidar2cam']), cam2img=np.asarray(img['cam2img']),
-                     ori_cam2img=np.array(img['cam2img'], dtype=np.float64))
-            s['lidar2img'] = self._square(s['cam2img']) @ s['lidar2cam']
-            out.append(s)
-        return out
-
-    @staticmethod
-    def _square(k):
-        m = np.eye(4)
-        k = np.asarray(k, np.float64)
-        m[:k.shape[0], :k.shape[1]] = k
-        return m
+                    token=frame.get('token'), sample_idx=frame.get('sample_idx', 0))
+        samples = frame_samples(info, self.mono)
+        for s in samples:
+            s.update(box_type_3d=self.box_type_3d, box_mode_3d=self.box_mode_3d)
+        return samples
 
     def _run_pipeline(self, sample: dict, timing: Dict[str, float], chosen: dict) -> dict:
         for t in self.pipeline.transforms:

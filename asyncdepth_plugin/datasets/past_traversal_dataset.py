@@ -22,7 +22,6 @@ annotate an object no LiDAR point fell on, SynthTown annotates every object in r
 one hidden behind another car, and the evaluation does not count those (nuScenes'
 ``filter_eval_boxes``).
 """
-import copy
 import os.path as osp
 from typing import List, Optional, Union
 
@@ -30,14 +29,13 @@ import numpy as np
 from mmdet3d.datasets import Det3DDataset
 from mmdet3d.registry import DATASETS
 from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
+from mmengine import fileio
 
 from ..structures import enough_lidar_points
 from ..utils.sample_rng import replacement_rng, sample_rngs, stream_key
+from .frame_samples import MONO_LOADERS, frame_samples
 
 __all__ = ['PastTraversalDataset', 'LyftResplitDataset', 'Ithaca365Dataset']
-
-# image loaders that read exactly one camera per sample
-_MONO_LOADERS = ('LoadImageFromFileMono3D', 'mmdet3d.LoadImageFromFileMono3D')
 
 
 class PastTraversalDataset(Det3DDataset):
@@ -64,7 +62,7 @@ class PastTraversalDataset(Det3DDataset):
             raise ValueError(f'min_lidar_pts must be an integer >= 0, got {min_lidar_pts!r}')
         self.min_lidar_pts = int(min_lidar_pts)
         mono = [t.get('type') for t in kwargs.get('pipeline') or []
-                if isinstance(t, dict) and t.get('type') in _MONO_LOADERS]
+                if isinstance(t, dict) and t.get('type') in MONO_LOADERS]
         if load_type == 'frame_based' and mono:
             raise ValueError(f"{mono[0]} loads one camera per sample (monocular detectors such "
                              "as FCOS3D, SMOKE): use load_type='mv_image_based'; "
@@ -85,10 +83,11 @@ class PastTraversalDataset(Det3DDataset):
 
     def load_data_list(self) -> List[dict]:
         """The info file's frames; a missing file names what to run."""
-        if not osp.isfile(self.ann_file):
+        if not self._exists(self.ann_file, fileio.isfile):
             partial = osp.dirname(self.ann_file) + '.partial'
             hint = (f'{partial} exists: tools/create_data.py was interrupted, run it again'
-                    if osp.isdir(partial) else 'make it with tools/create_data.py')
+                    if self._exists(partial, fileio.isdir)
+                    else 'make it with tools/create_data.py')
             raise FileNotFoundError(
                 f'info file {self.ann_file} not found; {hint} (a data_root given to '
                 "mmdet3d's own tools as --cfg-options data_root=... does not reach the "
@@ -100,6 +99,17 @@ class PastTraversalDataset(Det3DDataset):
                              'empty): make it again with tools/create_data.py, or give '
                              'another ann_file')
         return data_list
+
+    def _exists(self, path: str, test) -> bool:
+        """``test`` (``fileio.isfile`` / ``isdir``) through the dataset's storage backend
+        (``backend_args``); a backend that cannot tell (no such query, e.g. HTTP) counts
+        the path as present, so its own read reports the problem."""
+        for query in (test, fileio.exists):
+            try:
+                return bool(query(path, backend_args=self.backend_args))
+            except (NotImplementedError, AttributeError):
+                continue
+        return True
 
     def prepare_data(self, idx: int) -> Optional[dict]:
         """The pipeline's output for sample ``idx``; when the pipeline fails on an image
@@ -132,31 +142,15 @@ class PastTraversalDataset(Det3DDataset):
         return bad
 
     def parse_data_info(self, info: dict) -> Union[dict, List[dict]]:
-        """The sample(s) of one frame, with ``past_traversals`` and ``traversal_store``."""
-        info['traversal_store'] = self._store_dir()
-        info.setdefault('past_traversals', [])
-        info['lidar2global'] = (np.asarray(info['ego2global']) @
-                                np.asarray(info['lidar_points']['lidar2ego'])).tolist()
-        if self.load_type == 'frame_based':
-            info['instances'] = self._seen(info.get('instances', []), info)
-            return super().parse_data_info(info)
-        out = []
-        cams = dict(info['images'])
-        for cam, img in cams.items():
-            cam_info = copy.copy(info)
-            cam_info['images'] = {cam: copy.copy(img)}
-            cam_info['instances'] = self._seen(info.get('cam_instances', {}).get(cam, []),
-                                               info)
-            cam_info['cam_name'] = cam
-            cam_info['frame_sample_idx'] = info['sample_idx']
-            base = super().parse_data_info(cam_info)
-            base['lidar2cam'] = np.asarray(img['lidar2cam'])
-            base['cam2img'] = np.asarray(img['cam2img'])
-            # kept apart: image transforms edit cam2img in place, the renderer needs the
-            # dataset's intrinsics plus the recorded augmentation
-            base['ori_cam2img'] = np.array(img['cam2img'], dtype=np.float64)
-            out.append(base)
-        return out
+        """The sample(s) of one frame, with ``past_traversals`` and ``traversal_store``
+        (:func:`..frame_samples.frame_samples`, shared with the inferencer)."""
+        def parse(sample: dict) -> dict:
+            sample['instances'] = self._seen(sample['instances'], info)
+            return super(PastTraversalDataset, self).parse_data_info(sample)
+
+        samples = frame_samples(info, self.load_type == 'mv_image_based',
+                                traversal_store=self._store_dir(), parse=parse)
+        return samples[0] if self.load_type == 'frame_based' else samples
 
     def _seen(self, instances, info):
         """The instances kept as training targets (all in test mode or at 0)."""
