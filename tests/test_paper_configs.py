@@ -156,3 +156,84 @@ def test_paper_lift_splat_settings(name):
     assert isinstance(model.img_neck.fpn_convs[1], torch.nn.Identity)
     assert isinstance(model.depth_featurizer.neck.fpn_convs[1], torch.nn.Identity)
     assert not isinstance(model.depth_featurizer.neck.fpn_convs[0], torch.nn.Identity)
+
+
+ASYNCDEPTH_PAPER = sorted([osp.join('asyncdepth', PAPER[k]) for k in PAPER] + [
+    osp.join('asyncdepth', 'lss-asyncdepth_' + LSS[k][4:]) for k in LSS])
+
+
+class _Runner:
+    def __init__(self, cfg, model=None):
+        self.cfg, self.model = cfg, model
+
+
+@pytest.mark.parametrize('rel', ASYNCDEPTH_PAPER, ids=osp.basename)
+def test_the_depth_resnet_starts_from_the_authors_imagenet_checkpoint(rel, tmp_path):
+    """The paper configs name the authors' resnet18_v1c as a local file; a training run
+    whose file is missing stops before mmengine initialises the weights, naming the file
+    and the options; allow_random_init=True starts that part random and says so."""
+    import logging
+
+    from mmengine.logging import MMLogger
+    from torch import nn
+
+    from asyncdepth_plugin.engine import RequirePretrainedHook
+    cfg = Config.fromfile(osp.join(REPO, 'configs', rel))
+    init = cfg.model.depth_featurizer.backbone.init_cfg
+    assert init == dict(type='Pretrained', checkpoint='checkpoints/resnet18_v1c.pth')
+    key = 'img_backbone' if cfg.model.type == 'AsyncDepthLSSDetector' else 'backbone'
+    image_ckpt = tmp_path / 'image.pth'
+    image_ckpt.write_bytes(b'')
+    cfg.model[key].init_cfg = dict(type='Pretrained', checkpoint=str(image_ckpt))
+    missing = str(tmp_path / 'resnet18_v1c.pth')
+    cfg.model.depth_featurizer.backbone.init_cfg.checkpoint = missing
+    hook = RequirePretrainedHook(backbone_key=key)
+    with pytest.raises(RuntimeError) as err:
+        hook.before_run(_Runner(cfg))
+    msg = str(err.value)
+    assert missing in msg and 'allow_random_init=True' in msg
+    assert 'model.depth_featurizer.backbone.init_cfg.checkpoint' in msg
+    assert 'depth_featurizer_init=PATH' in msg and f'model.{key}' not in msg.replace(
+        'model.depth_featurizer', '')
+    # the file there: the run goes on
+    open(missing, 'wb').close()
+    RequirePretrainedHook(backbone_key=key).before_run(_Runner(cfg))
+    # allowed: the missing file's backbone starts from ResNet's random init, and the log
+    # names it
+    import os
+    os.remove(missing)
+    cfg.allow_random_init = True
+    model = nn.Module()
+    model.depth_featurizer = MODELS.build(cfg.model.depth_featurizer)
+    logger = MMLogger.get_current_instance()
+    records = []
+    handler = logging.Handler()
+    handler.emit = records.append
+    logger.addHandler(handler)
+    try:
+        RequirePretrainedHook(backbone_key=key).before_run(_Runner(cfg, model))
+    finally:
+        logger.removeHandler(handler)
+    said = ' '.join(r.getMessage() for r in records)
+    assert 'RANDOM' in said and 'model.depth_featurizer.backbone' in said and missing in said
+    assert model.depth_featurizer.backbone.init_cfg[0]['type'] == 'Kaiming'
+    model.depth_featurizer.init_weights()              # no FileNotFoundError
+
+
+def test_a_missing_image_checkpoint_is_refused_too(tmp_path):
+    from asyncdepth_plugin.engine import RequirePretrainedHook
+    cfg = Config.fromfile(osp.join(REPO, 'configs', 'lss', LSS['lyft']))
+    cfg.model.img_backbone.init_cfg = dict(type='Pretrained',
+                                           checkpoint=str(tmp_path / 'swin.pth'))
+    with pytest.raises(RuntimeError, match='swin.pth'):
+        RequirePretrainedHook(backbone_key='img_backbone').before_run(_Runner(cfg))
+
+
+@pytest.mark.parametrize('rel', [
+    'asyncdepth/lss-asyncdepth_r18-scratch_resnet-bev_centerhead_1xb2-3000it_synthtown-lyft.py',
+    'asyncdepth/fcos3d-asyncdepth_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'],
+    ids=['lss', 'fcos3d'])
+def test_the_cpu_configs_train_the_depth_branch_from_random_init(rel):
+    cfg = Config.fromfile(osp.join(REPO, 'configs', rel))
+    assert cfg.model.depth_featurizer.backbone.init_cfg is None
+    assert cfg.get('allow_random_init', True) or not cfg.get('custom_hooks')

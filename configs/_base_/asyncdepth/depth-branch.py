@@ -4,12 +4,17 @@
 # traversals, concatenated per level. depth_featurizers holds every variant of the
 # ablations; the shorthand depth_featurizer_type picks one, depth_pool, depth_channels and
 # depth_featurizer_init set it up (docs/experiments.md).
-# With the authors' resnet18_v1c checkpoint (a LOCAL file):
-# model.depth_featurizer.backbone.init_cfg = dict(type='Pretrained', checkpoint=PATH)
-# (the deep-stem conv1/bn1 stay random, layers 1-4 load).
+# The ResNet-18 starts from the authors' ImageNet weights, mmcv's resnet18_v1c
+# (open-mmlab://resnet18_v1c, resnet18_v1c-b5776b93.pth), read from a LOCAL file: nothing is
+# downloaded. Its deep stem does not match the 1-channel conv1 / bn1, which stay random
+# while layers 1-4 load (non-strict, as the authors' loader). Another copy:
+# --cfg-options depth_featurizer_init=PATH (the shorthand). RequirePretrainedHook stops a
+# training run whose file is missing, unless allow_random_init = True.
+depth_checkpoint = 'checkpoints/resnet18_v1c.pth'
 depth_backbone = dict(type='mmdet.ResNet', depth=18, in_channels=1, num_stages=4,
                       out_indices=(0, 1, 2, 3), style='pytorch', norm_eval=True,
-                      norm_cfg=dict(type='BN', requires_grad=True), init_cfg=None)
+                      norm_cfg=dict(type='BN', requires_grad=True),
+                      init_cfg=dict(type='Pretrained', checkpoint=depth_checkpoint))
 depth_fpn = dict(type='mmdet.FPN', in_channels=[64, 128, 256, 512], out_channels=128,
                  start_level=1, add_extra_convs='on_output', num_outs=5,
                  relu_before_extra_convs=True)
