@@ -19,7 +19,7 @@ field-of-view filter ``images[cam]`` with ``cam2img``, ``lidar2cam``, ``height``
 import logging
 import os.path as osp
 from collections import defaultdict
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import torch
@@ -34,9 +34,10 @@ from .camera_fov import boxes_visible_in_camera
 from .camera_merge import merge_camera_predictions
 from .detection_eval import DEFAULT_RANGES, evaluate_detections
 from .frame_boxes import FrameBoxes
+from .frame_dump import save_frame_dump
 from .report import format_tables, save_report
 
-__all__ = ['AsyncDepthDetMetric']
+__all__ = ['AsyncDepthDetMetric', 'evaluate_by_history', 'history_bucket_labels']
 
 
 @METRICS.register_module()
@@ -57,11 +58,26 @@ class AsyncDepthDetMetric(BaseMetric):
         visible_camera (str, optional): Keep only ground truth and predictions visible in
             this camera (Ithaca365: 'cam0'). Defaults to None.
         min_gt_lidar_pts (int): Ground truth with fewer LiDAR points (``num_lidar_pts``
-            of the info file; tools/create_data.py computes it from the keyframe sweep
-            where the tables have none) is not evaluated. Defaults to 1: boxes without
-            points are left out, as the nuScenes devkit (and the authors' evaluation, built
-            on it) does. Unknown counts (-1, from other converters) are evaluated, with a
-            logged warning.
+            of the info file) is not evaluated. Defaults to 1: boxes without points are
+            left out, as the nuScenes devkit (and the authors' evaluation, built on it)
+            does. Unknown counts (-1) are evaluated, with a logged warning.
+        gt_point_counts (str): Which counts that threshold applies to. 'annotation' (the
+            authors' protocol, and their tables): only counts of the annotation tables
+            (``num_lidar_pts_source`` 'annotation'; Ithaca365). The real Lyft tables hold
+            -1, so the authors' filter never fires there and every annotated box in
+            range is evaluated, whether a LiDAR point hits it or not. 'counted': also the
+            counts tools/create_data.py computed in the keyframe sweep where the tables
+            have none (Lyft), which drops the boxes no point hits. Defaults to
+            'annotation'.
+        history_buckets (Sequence[int], optional): Also evaluate the frames grouped by
+            the number of past traversals their info lists (under ``history='past'``:
+            the earlier drives), e.g. ``(0, 1, 2, 3)`` for 0, 1, 2 and 3 or more; the
+            last bucket is open. In ``metrics.json`` as ``by_history`` and logged as
+            ``mAP_hist<bucket>``. Defaults to None.
+        save_frames (bool): Also write ``frames.npz`` to ``output_dir``: the evaluated
+            frames' ground truth and predictions with their test scene and traversal
+            count (:mod:`.frame_dump`), for paired comparisons of two runs
+            (:func:`~.bootstrap.paired_bootstrap_gain`). Defaults to False.
         only_accurate_localization (bool): Skip frames whose info says
             ``accurate_localization: False`` (Ithaca365). Defaults to False.
         output_dir (str, optional): Where metrics.json / metrics.md / PR curves go.
@@ -82,8 +98,16 @@ class AsyncDepthDetMetric(BaseMetric):
                  only_accurate_localization: bool = False, output_dir: Optional[str] = None,
                  plot_curves: bool = True, method_name: str = 'this run',
                  collect_device: str = 'cpu', prefix: Optional[str] = None,
-                 min_gt_lidar_pts: int = 1) -> None:
+                 min_gt_lidar_pts: int = 1, gt_point_counts: str = 'annotation',
+                 history_buckets: Optional[Sequence[int]] = None,
+                 save_frames: bool = False) -> None:
         super().__init__(collect_device=collect_device, prefix=prefix)
+        if gt_point_counts not in ('annotation', 'counted'):
+            raise ValueError("gt_point_counts must be 'annotation' (the authors' protocol) "
+                             f"or 'counted', got {gt_point_counts!r}")
+        self.gt_point_counts = gt_point_counts
+        self.history_buckets = _check_buckets(history_buckets)
+        self.save_frames = bool(save_frames)
         self.ann_file = ann_file
         self.eval_kwargs = dict(dist_ths=tuple(dist_ths), dist_th_tp=dist_th_tp,
                                 ranges=tuple(tuple(r) for r in ranges),
@@ -162,14 +186,29 @@ class AsyncDepthDetMetric(BaseMetric):
         fb = FrameBoxes(token=str(info['sample_idx']), centers=ego.gravity_center.numpy(),
                         sizes=boxes[:, 3:6], yaws=boxes[:, 6],
                         labels=[i['bbox_label_3d'] for i in inst],
-                        num_pts=[int(i.get('num_lidar_pts', -1)) for i in inst])
+                        num_pts=[self._point_count(i) for i in inst])
         if (fb.num_pts < 0).any() and not self._warned_unknown_pts:
-            print_log(f'AsyncDepthDetMetric: {self.ann_file} has boxes without a LiDAR point '
-                      'count (num_lidar_pts -1 or absent); they are evaluated whatever their '
-                      'points (re-run tools/create_data.py, which computes the counts)',
-                      logger='current', level=logging.WARNING)
+            if self.gt_point_counts == 'annotation':
+                print_log(f'AsyncDepthDetMetric: {self.ann_file} has boxes whose annotation '
+                          'table gives no LiDAR point count (the real Lyft tables: -1); they '
+                          "are evaluated whatever their points, as the authors' evaluation "
+                          "does (gt_point_counts='counted' applies the counts of the "
+                          'keyframe sweep instead)', logger='current')
+            else:
+                print_log(f'AsyncDepthDetMetric: {self.ann_file} has boxes without a LiDAR '
+                          'point count (num_lidar_pts -1 or absent); they are evaluated '
+                          'whatever their points (re-run tools/create_data.py, which '
+                          'computes the counts)', logger='current', level=logging.WARNING)
             self._warned_unknown_pts = True
         return fb.select(keep(ego)) if keep is not None else fb
+
+    def _point_count(self, inst: dict) -> int:
+        """The LiDAR point count the ground-truth filter sees (-1: unknown, evaluated)."""
+        n = int(inst.get('num_lidar_pts', -1))
+        if self.gt_point_counts == 'annotation' and \
+                inst.get('num_lidar_pts_source', 'annotation') != 'annotation':
+            return -1
+        return n
 
     def _pred_frame(self, token, parts, lidar2ego, num_classes, keep):
         cams = [p for p in parts if p['kind'] == 'camera']
@@ -196,12 +235,19 @@ class AsyncDepthDetMetric(BaseMetric):
                         yaws=boxes[:, 6], labels=labels, scores=scores)
         return fb.select(keep(ego)) if keep is not None else fb
 
-    def build_frames(self, results: List[dict]
-                     ) -> Tuple[List[FrameBoxes], List[FrameBoxes]]:
+    def build_frames(self, results: List[dict], with_meta: bool = False
+                     ) -> Union[Tuple[List[FrameBoxes], List[FrameBoxes]],
+                                Tuple[List[FrameBoxes], List[FrameBoxes], List[dict]]]:
         """Ground truth and predictions of the evaluated frames, in their ego frames.
 
+        Args:
+            results (list[dict]): What :meth:`process` collected.
+            with_meta (bool): Also return, per ground-truth frame, ``scene`` (its drive;
+                '' when the info has none) and ``num_past`` (the past traversals its
+                info lists).
+
         Returns:
-            tuple[list[FrameBoxes], list[FrameBoxes]]: (ground truth, predictions).
+            tuple: (ground truth, predictions) or (ground truth, predictions, meta).
         """
         if self.ann_file is None:
             raise ValueError('AsyncDepthDetMetric: no ann_file. Set it to the test '
@@ -216,7 +262,7 @@ class AsyncDepthDetMetric(BaseMetric):
         by_frame = defaultdict(list)
         for r in results:
             by_frame[self._match(r, infos, by_token)].append(r)
-        gts, preds, skipped = [], [], 0
+        gts, preds, meta, skipped = [], [], [], 0
         for idx, parts in by_frame.items():
             info = infos[idx]
             if self.only_accurate_localization and not info.get('accurate_localization', True):
@@ -226,6 +272,8 @@ class AsyncDepthDetMetric(BaseMetric):
             keep = self._frame_filters(info, lidar2ego)
             gts.append(self._gt_frame(info, lidar2ego, keep, label_map))
             preds.append(self._pred_frame(str(idx), parts, lidar2ego, len(classes), keep))
+            meta.append(dict(scene=str(info.get('scene', '')),
+                             num_past=len(info.get('past_traversals', []))))
         if len(by_frame) < len(infos):
             print_log(f'AsyncDepthDetMetric: {len(by_frame)} of {len(infos)} frames of '
                       f'{self.ann_file} have predictions; evaluating those only',
@@ -233,7 +281,7 @@ class AsyncDepthDetMetric(BaseMetric):
         if skipped:
             print_log(f'AsyncDepthDetMetric: {skipped} frames without accurate localisation '
                       'skipped', logger='current')
-        return gts, preds
+        return (gts, preds, meta) if with_meta else (gts, preds)
 
     def _match(self, result, infos, by_token):
         """The ``sample_idx`` of the info frame a prediction belongs to (by token)."""
@@ -268,12 +316,23 @@ class AsyncDepthDetMetric(BaseMetric):
             ``mAP_<range>`` per range, and ``<class>_AP_<range>`` per class and range.
         """
         classes = list(self.dataset_meta['classes'])
-        gts, preds = self.build_frames(results)
+        gts, preds, meta = self.build_frames(results, with_meta=True)
         res = evaluate_detections(gts, preds, classes, **self.eval_kwargs)
         out_dir = self.output_dir or self._default_output_dir()
+        if self.history_buckets is not None:
+            res['by_history'] = evaluate_by_history(
+                gts, preds, [m['num_past'] for m in meta], classes, self.history_buckets,
+                **self.eval_kwargs)
+        if self.save_frames:
+            save_frame_dump(osp.join(out_dir, 'frames.npz'), gts, preds, classes,
+                            [m['scene'] for m in meta], [m['num_past'] for m in meta])
         files = save_report(res, classes, out_dir, method=self.method_name,
                             plot=self.plot_curves)
         print_log('\n' + format_tables(res, classes, self.method_name), logger='current')
+        if 'by_history' in res:
+            print_log('AsyncDepthDetMetric: mAP by past traversals: ' + ', '.join(
+                f"{b}: {_pct(v['mAP'])} ({v['num_frames']} frames)"
+                for b, v in res['by_history'].items()), logger='current')
         print_log(f'AsyncDepthDetMetric: report written to {files["markdown"]} and '
                   f'{files["json"]}', logger='current')
         out = {k: v for k, v in res['main'].items() if k != 'range'}
@@ -282,6 +341,8 @@ class AsyncDepthDetMetric(BaseMetric):
         for r, per_class in res['mAP_class'].items():
             for c, v in per_class.items():
                 out[f'{c}_AP_{r}'] = v
+        for b, v in res.get('by_history', {}).items():
+            out[f'mAP_hist{b}'] = v['mAP']
         return out
 
     @staticmethod
@@ -290,6 +351,63 @@ class AsyncDepthDetMetric(BaseMetric):
         log_file = getattr(logger, 'log_file', None)
         base = osp.dirname(log_file) if log_file else '.'
         return osp.join(base, 'asyncdepth_eval')
+
+
+def _pct(v):
+    return 'nan' if v is None or not np.isfinite(v) else f'{100 * v:.1f}'
+
+
+def _check_buckets(buckets):
+    if buckets is None:
+        return None
+    try:
+        out = tuple(int(b) for b in buckets)
+    except (TypeError, ValueError):
+        raise ValueError(f'history_buckets must be integers, got {buckets!r}') from None
+    if not out or out[0] != 0 or any(b >= a for a, b in zip(out[1:], out)) or \
+            any(int(b) != b for b in buckets):
+        raise ValueError('history_buckets must be increasing integers starting at 0, e.g. '
+                         f'(0, 1, 2, 3), got {buckets!r}')
+    return out
+
+
+def history_bucket_labels(buckets: Sequence[int]) -> List[str]:
+    """'0', '1', ..., and 'k+' for the last, open bucket."""
+    return [str(b) for b in buckets[:-1]] + [f'{buckets[-1]}+']
+
+
+def evaluate_by_history(gts: Sequence[FrameBoxes], preds: Sequence[FrameBoxes],
+                        num_past: Sequence[int], classes: Sequence[str],
+                        buckets: Sequence[int], **eval_kwargs) -> Dict[str, dict]:
+    """The metric on the frames of each history bucket.
+
+    Args:
+        gts, preds: The evaluated frames (as :func:`evaluate_detections` takes them).
+        num_past (Sequence[int]): (F,) past traversals of each ground-truth frame.
+        classes (Sequence[str]): Class names.
+        buckets (Sequence[int]): Increasing lower bounds from 0; the last is open.
+        **eval_kwargs: The metric's arguments of :func:`evaluate_detections`.
+
+    Returns:
+        dict: bucket label -> ``num_frames``, ``mAP``, ``DS`` (main range), ``AP``
+        {class: AP} and ``num_gt`` {class: int} of the main range; ``mAP`` and ``DS``
+        are None for a bucket without frames.
+    """
+    num_past = np.asarray(num_past, dtype=np.int64)
+    which = np.searchsorted(np.asarray(buckets), num_past, side='right') - 1
+    by_token = {p.token: p for p in preds}
+    main = eval_kwargs.get('main_range', '0-50')
+    out = {}
+    for k, label in enumerate(history_bucket_labels(buckets)):
+        sel = [g for g, w in zip(gts, which) if w == k]
+        if not sel:
+            out[label] = dict(num_frames=0, mAP=None, DS=None, AP={}, num_gt={})
+            continue
+        sub_preds = [by_token[g.token] for g in sel if g.token in by_token]
+        res = evaluate_detections(sel, sub_preds, classes, with_curves=False, **eval_kwargs)
+        out[label] = dict(num_frames=len(sel), mAP=res['mAP'][main], DS=res['DS'][main],
+                          AP=dict(res['mAP_class'][main]), num_gt=dict(res['num_gt'][main]))
+    return out
 
 
 def _label_map(info_classes, classes):

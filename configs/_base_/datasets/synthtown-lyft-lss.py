@@ -20,5 +20,9 @@ train_dataloader = dict(num_workers=1, dataset=dict(data, ann_file=train_ann_fil
                                                     pipeline=train_pipeline))
 test_dataloader = val_dataloader = dict(num_workers=1, dataset=dict(data, ann_file=test_ann_file,
                                                                     pipeline=test_pipeline))
-test_evaluator = dict(ann_file=_base_.data_root + test_ann_file)
+# SynthTown's Lyft-layout tables hold -1 point counts like the real ones; the counts of
+# the keyframe sweep decide what is evaluated (the SynthTown study's protocol: boxes no
+# LiDAR point hits are left out), not the authors' 'annotation' rule, which would
+# evaluate every annotated box in range.
+test_evaluator = dict(ann_file=_base_.data_root + test_ann_file, gt_point_counts='counted')
 val_evaluator = test_evaluator

@@ -11,5 +11,9 @@ data = dict(data_prefix=dict(pts=raw_prefix, img=raw_prefix))
 train_dataloader = dict(batch_size=4, num_workers=1,
                         dataset=dict(data, ann_file=train_ann_file))
 test_dataloader = val_dataloader = dict(num_workers=1, dataset=dict(data, ann_file=test_ann_file))
-test_evaluator = dict(ann_file=_base_.data_root + test_ann_file)
+# SynthTown's Lyft-layout tables hold -1 point counts like the real ones; the counts of
+# the keyframe sweep decide what is evaluated (the SynthTown study's protocol: boxes no
+# LiDAR point hits are left out), not the authors' 'annotation' rule, which would
+# evaluate every annotated box in range.
+test_evaluator = dict(ann_file=_base_.data_root + test_ann_file, gt_point_counts='counted')
 val_evaluator = test_evaluator
