@@ -237,3 +237,17 @@ def test_the_cpu_configs_train_the_depth_branch_from_random_init(rel):
     cfg = Config.fromfile(osp.join(REPO, 'configs', rel))
     assert cfg.model.depth_featurizer.backbone.init_cfg is None
     assert cfg.get('allow_random_init', True) or not cfg.get('custom_hooks')
+
+
+@pytest.mark.parametrize('rel', ASYNCDEPTH_PAPER, ids=osp.basename)
+def test_past_points_pass_the_authors_range_filter_in_lift_splat_only(rel):
+    from asyncdepth_plugin.engine import find_transforms
+    cfg = Config.fromfile(osp.join(REPO, 'configs', rel))
+    steps = [t for w in ('train', 'test') for t in find_transforms(cfg, 'AsyncDepthRenderer', w)]
+    assert len(steps) == 3
+    if cfg.model.type == 'AsyncDepthLSSDetector':
+        expect = LSS_DATA['lyft' if 'lyft' in rel else 'ithaca365']['pcr']
+        assert all(list(t.point_range) == expect == cfg.model.point_cloud_range
+                   for t in steps)
+    else:
+        assert all(t.get('point_range') is None for t in steps)   # FCOS3D: as the authors

@@ -7,7 +7,7 @@ The augmentation maths (reading the records, composing the projection) live in
 ``asyncdepth_plugin/structures`` (``image_aug_matrix``, ``compose_lidar2img``); this
 transform only gathers the inputs and renders.
 """
-from typing import Tuple
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 import torch
@@ -34,6 +34,15 @@ def current_scan(results: dict) -> np.ndarray:
         aug = as_matrix4(aug)
         pts = pts @ aug[:3, :3].T + aug[:3, 3]
     return pts
+
+
+def in_range(points: np.ndarray, point_range: np.ndarray) -> np.ndarray:
+    """The rows of ``points`` (P, >= 3) strictly inside ``point_range``
+    ``[x0, y0, z0, x1, y1, z1]`` (the rule of mmdet3d's ``PointsRangeFilter`` as the
+    authors' code base applies it: open bounds)."""
+    xyz = np.asarray(points)[:, :3]
+    keep = np.all((xyz > point_range[:3]) & (xyz < point_range[3:]), axis=1)
+    return np.asarray(points)[keep]
 
 
 @TRANSFORMS.register_module()
@@ -82,14 +91,28 @@ class AsyncDepthRenderer(BaseTransform):
             parked in every past drive then shows itself instead of what stands behind
             it; SynthTown study report, "Past maps that keep the nearest point").
             Defaults to 'farthest'.
+        point_range (sequence of 6 floats, optional): ``[x0, y0, z0, x1, y1, z1]``: only
+            the points strictly inside it, in the (augmented) LiDAR frame the renderer
+            receives, reach the maps (the authors' ``PointsRangeFilter`` on the past points
+            of their Lift-Splat pipelines, after the 3D augmentation: the point-cloud range,
+            z in (-5, 3) m). None (the FCOS3D pipelines, as the authors'): every point.
+            Defaults to None.
     """
 
-    def __init__(self, sync: bool = False, reduce: str = 'farthest'):
+    def __init__(self, sync: bool = False, reduce: str = 'farthest',
+                 point_range: Optional[Sequence[float]] = None):
         if reduce not in REDUCTIONS:
             raise ValueError(f'AsyncDepthRenderer: reduce must be one of '
                              f'{sorted(REDUCTIONS)}, got {reduce!r}')
         self.sync = sync
         self.reduce = reduce
+        self.point_range = None
+        if point_range is not None:
+            r = np.asarray(point_range, np.float32).reshape(-1)
+            if r.shape != (6, ) or np.any(r[3:] <= r[:3]):
+                raise ValueError('AsyncDepthRenderer: point_range must be [x0, y0, z0, x1, '
+                                 f'y1, z1] with each max above its min, got {point_range}')
+            self.point_range = r
 
     def transform(self, results: dict) -> dict:
         h, w = results['img_shape'][:2]
@@ -99,6 +122,8 @@ class AsyncDepthRenderer(BaseTransform):
             clouds, mask = [current_scan(results)], np.array([True])
         else:
             clouds, mask = results['past_points'], np.asarray(results['past_mask'], bool)
+        if self.point_range is not None:
+            clouds = [in_range(p, self.point_range) for p in clouds]
         n = l2i.shape[0]
         maps = [render_depth(torch.from_numpy(np.ascontiguousarray(p, np.float32)), l2i,
                              (h, w), reduce=self.reduce) for p in clouds]   # T x (N, H, W)
@@ -134,7 +159,9 @@ class AsyncDepthRenderer(BaseTransform):
         return multiview_lidar2img(results), True
 
     def __repr__(self):
-        return f'{self.__class__.__name__}(sync={self.sync}, reduce={self.reduce!r})'
+        rng = None if self.point_range is None else self.point_range.tolist()
+        return (f'{self.__class__.__name__}(sync={self.sync}, reduce={self.reduce!r}, '
+                f'point_range={rng})')
 
 
 @TRANSFORMS.register_module()

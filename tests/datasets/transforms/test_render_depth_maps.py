@@ -350,3 +350,53 @@ def test_warps_the_renderer_cannot_follow_raise_naming_the_transform():
     out = run_pipeline([RESIZE, SHIFT_SCALE, dict(AFFINE, img_scale=(160, 120))],
                        painted_sample())
     assert image_depth_iou(out) > 0.9
+
+
+LSS_PAPER_RANGES = {
+    'lss-asyncdepth_swin-t_resnet-bev_centerhead_4xb2-20e_lyft-resplit.py':
+        [-51.2, -51.2, -5.0, 51.2, 51.2, 3.0],
+    'lss-asyncdepth_swin-t_resnet-bev_centerhead_4xb2-20e_ithaca365.py':
+        [0.0, -25.6, -5.0, 51.2, 25.6, 3.0]}
+
+
+def _seen_from_10_m(point):
+    """A camera 10 m behind ``point`` along LiDAR +x, looking at it: the point lands
+    near the image centre, whatever its position."""
+    lidar2cam = LIDAR2CAM.copy()
+    lidar2cam[:3, 3] = -LIDAR2CAM[:3, :3] @ (np.asarray(point) - [10.0, 0.0, 0.0])
+    return lidar2cam
+
+
+@pytest.mark.parametrize('name', sorted(LSS_PAPER_RANGES))
+def test_past_points_outside_the_point_cloud_range_do_not_reach_the_maps(name):
+    """The Lift-Splat renderer's range (the authors' PointsRangeFilter): a point 0.1 m
+    inside each of the six bounds is drawn; 0.1 m outside it, it is not."""
+    from mmengine.config import Config
+
+    from asyncdepth_plugin.engine import find_transforms
+    cfg = Config.fromfile(osp.join(osp.dirname(__file__), '..', '..', '..', 'configs',
+                                   'asyncdepth', name))
+    rng = LSS_PAPER_RANGES[name]
+    steps = [t for w in ('train', 'test') for t in find_transforms(cfg, 'AsyncDepthRenderer', w)]
+    assert steps and all(list(t.point_range) == rng for t in steps)
+    renderer = TRANSFORMS.build(steps[0].to_dict())
+    mid = [(rng[i] + rng[i + 3]) / 2 for i in range(3)]
+    for axis in range(3):
+        for bound, outward in ((rng[axis], -1.0), (rng[axis + 3], 1.0)):
+            for delta, drawn in ((-0.1, True), (0.1, False)):
+                p = list(mid)
+                p[axis] = bound + outward * delta
+                results = dict(past_points=[np.array([p], np.float32)],
+                               past_mask=np.array([True]), lidar2cam=_seen_from_10_m(p),
+                               cam2img=K, img_shape=(48, 64))
+                depth = renderer(results)['past_depth'][0]
+                assert (depth > 0).sum().item() == int(drawn), (axis, p)
+                assert not drawn or depth.max().item() == pytest.approx(10.0)
+    # without the range (the FCOS3D pipelines, as the authors'), every point is drawn
+    far = [rng[3] + 20.0, 0.0, 0.0]
+    plain = TRANSFORMS.build(dict(type='AsyncDepthRenderer'))(dict(
+        past_points=[np.array([far], np.float32)], past_mask=np.array([True]),
+        lidar2cam=_seen_from_10_m(far), cam2img=K, img_shape=(48, 64)))
+    assert plain['past_depth'][0].max().item() == pytest.approx(10.0)
+    with pytest.raises(ValueError, match='point_range'):
+        TRANSFORMS.build(dict(type='AsyncDepthRenderer', point_range=[0, 0, 0, 1, 1]))
