@@ -12,7 +12,7 @@ from collections import defaultdict
 from typing import List
 
 __all__ = ['Ithaca365Tables', 'ACCURATE_POS_TYPE', 'ITHACA_VERSION', 'ITHACA_POINT_COLUMNS',
-           'ITHACA_HISTORY_SPLITS']
+           'ITHACA_HISTORY_SPLITS', 'IGNORED_HISTORY_DATES']
 
 ACCURATE_POS_TYPE = 56  # bestpos.field.pos_type.type >= 56: accurate localisation
 ITHACA_VERSION = 'v1.1'
@@ -20,6 +20,9 @@ ITHACA_POINT_COLUMNS = 4     # x, y, z, intensity
 # the protocol: the splits a sample's past traversals may come from, per the sample's split
 # (train history from train dates only, test history from any; 'all': split none)
 ITHACA_HISTORY_SPLITS = {'train': ['train'], 'test': ['train', 'test'], 'all': ['all']}
+# the devkit's ``ignored_history`` (Ithaca365 constructor, HEAD 7dbb151): drives never used
+# as history "due to low lidar reflectance" (its list names 02-03-2022 twice)
+IGNORED_HISTORY_DATES = ('02-03-2022', '11-29-2021', '12-02-2021', '12-03-2021', '12-19-2021b')
 TABLES = ('attribute', 'calibrated_sensor', 'category', 'ego_pose', 'instance', 'log', 'map',
           'sample', 'sample_annotation', 'sample_data', 'scene', 'sensor', 'visibility',
           'locations')

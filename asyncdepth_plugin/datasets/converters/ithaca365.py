@@ -2,21 +2,38 @@
 (``tools/create_data.py ithaca365``; the output is :mod:`.output`'s).
 
 Accurate-localisation frames only; candidates by location token ranked by height stdev
-(at most 20); train history from train scenes only, test history from any; offsets
-{0, 10, 20} m (paper).
+(at most 20), the devkit's five low-reflectance dates never used as history; train
+history from train scenes only, test history from any. Frame offsets: the authors' code's
+{0, 20, 40} m (their frames [0, 4, 8] of the devkit's 5 m steps) on the real dataset; the
+paper's text says {0, 10, 20} m, SynthTown's default (its short routes lose samples at
+40 m: 93 -> 81 training samples of the tiny world).
 """
 import re
 from typing import Optional, Sequence, Tuple
 
-from ..ithaca365_tables import ITHACA_HISTORY_SPLITS, ITHACA_POINT_COLUMNS, Ithaca365Tables
+from ..ithaca365_tables import (
+    IGNORED_HISTORY_DATES,
+    ITHACA_HISTORY_SPLITS,
+    ITHACA_POINT_COLUMNS,
+    Ithaca365Tables,
+)
 from ..nuscenes_tables import scene_samples, sensor_poses
 from ..traversals.index import TraversalFrame
 from .output import begin_output, check_output, write_output
 
-__all__ = ['create_ithaca365', 'scene_date_key', 'ITHACA_CLASSES', 'ITHACA_CAMERAS']
+__all__ = ['create_ithaca365', 'default_offsets', 'scene_date_key', 'ITHACA_CLASSES',
+           'ITHACA_CAMERAS', 'ITHACA_OFFSETS', 'PAPER_ITHACA_OFFSETS']
 
 ITHACA_CLASSES = ('car', 'pedestrian')
 ITHACA_CAMERAS = ('cam0', 'cam2')
+ITHACA_OFFSETS = (0.0, 20.0, 40.0)         # the authors' configs (select_traversal_frames)
+PAPER_ITHACA_OFFSETS = (0.0, 10.0, 20.0)   # the paper's text; SynthTown's default
+
+
+def default_offsets(source: str) -> Tuple[float, ...]:
+    """The frame offsets a prepared tree of ``source`` ('real' / 'synthtown') gets without
+    ``offsets``: the authors' on the real dataset, the paper's on SynthTown."""
+    return ITHACA_OFFSETS if source == 'real' else PAPER_ITHACA_OFFSETS
 
 
 def scene_date_key(name: str) -> Tuple[int, str, str, str, str]:
@@ -34,10 +51,10 @@ def scene_date_key(name: str) -> Tuple[int, str, str, str, str]:
 
 def create_ithaca365(root: str, out_dir: str, test_dates: Optional[Sequence[str]] = None,
                      train_dates: Optional[Sequence[str]] = None,
-                     offsets: Sequence[float] = (0.0, 10.0, 20.0), min_traversals: int = 2,
+                     offsets: Optional[Sequence[float]] = None, min_traversals: int = 2,
                      max_candidates: Optional[int] = 20, max_dist: float = 3.0,
                      offset_tolerance: float = 3.0,
-                     ignored_history_dates: Sequence[str] = (), workers: int = 1,
+                     ignored_history_dates: Optional[Sequence[str]] = None, workers: int = 1,
                      step: float = 0.01, on_truncated: str = 'pad', progress: bool = True,
                      overwrite: bool = False, split: str = 'date',
                      history: str = 'any') -> dict:
@@ -47,6 +64,12 @@ def create_ithaca365(root: str, out_dir: str, test_dates: Optional[Sequence[str]
         test_dates (Sequence[str], optional): Scene names (dates) of the test split;
             default: the latest quarter of the dates, in time order (:func:`scene_date_key`).
         train_dates (Sequence[str], optional): Train dates; default: all the others.
+        offsets (Sequence[float], optional): Frame offsets along the road (m); default
+            :func:`default_offsets` of the tree's source: {0, 20, 40} (the authors' code)
+            on the real dataset, {0, 10, 20} (the paper's text) on SynthTown.
+        ignored_history_dates (Sequence[str], optional): Scenes (dates) never used as
+            history; default the devkit's five low-reflectance dates
+            (:data:`~..ithaca365_tables.IGNORED_HISTORY_DATES`); ``()``: none.
         overwrite (bool): Replace a non-empty ``out_dir``; see
             :func:`~.lyft.create_lyft`.
         split (str): 'date' (``ithaca365_infos_{train,test}.pkl``) or 'none': every scene
@@ -62,6 +85,9 @@ def create_ithaca365(root: str, out_dir: str, test_dates: Optional[Sequence[str]
         raise ValueError('Ithaca365: --test-dates / --train-dates need the date split, not '
                          '--split none')
     _, source = check_output(root, out_dir, overwrite)   # before the tables are read
+    offsets = tuple(default_offsets(source) if offsets is None else offsets)
+    ignored_history_dates = tuple(IGNORED_HISTORY_DATES if ignored_history_dates is None
+                                  else ignored_history_dates)
     db = Ithaca365Tables(root)
     out_dir, work = begin_output('ithaca365', root, db.table_dir, out_dir, overwrite, dict(
         split=split, test_dates=test_dates, train_dates=train_dates, offsets=offsets,
