@@ -251,3 +251,37 @@ def test_past_points_pass_the_authors_range_filter_in_lift_splat_only(rel):
                    for t in steps)
     else:
         assert all(t.get('point_range') is None for t in steps)   # FCOS3D: as the authors
+
+
+@pytest.mark.parametrize('dataset', ['lyft-resplit', 'ithaca365'])
+@pytest.mark.parametrize('folder,prefix', [('fcos3d', 'fcos3d'),
+                                           ('asyncdepth', 'fcos3d-asyncdepth')])
+def test_fcos3d_box_loss_beta_is_the_authors(folder, prefix, dataset):
+    name = f'{prefix}_r101-caffe-dcn_fpn_head-gn_4xb4-20e_{dataset}-mono3d.py'
+    cfg = Config.fromfile(osp.join(REPO, 'configs', folder, name))
+    loss = cfg.model.bbox_head.loss_bbox
+    assert loss.type == 'mmdet.SmoothL1Loss' and loss.beta == pytest.approx(1.0 / 7.0)
+    from mmdet3d.utils import register_all_modules
+
+    import asyncdepth_plugin  # noqa: F401
+    register_all_modules(init_default_scope=True)
+    assert MODELS.build(cfg.model.bbox_head.loss_bbox).beta == pytest.approx(1.0 / 7.0)
+
+
+@pytest.mark.parametrize('rel', ASYNCDEPTH_PAPER, ids=osp.basename)
+def test_the_depth_resnet_bn_affine_trains_except_in_ithaca365_fcos3d(rel):
+    """The authors' "bn_grad": BN weights and biases of the depth ResNet train in their Lyft
+    FCOS3D and both Lift-Splat configs, not in their Ithaca365 FCOS3D config; the BN
+    statistics are frozen everywhere (norm_eval)."""
+    cfg = Config.fromfile(osp.join(REPO, 'configs', rel))
+    frozen = 'fcos3d' in rel and 'ithaca365' in rel
+    for feat in (cfg.model.depth_featurizer, cfg.depth_featurizers.learned):
+        assert feat.backbone.norm_cfg.requires_grad is not frozen
+        assert feat.backbone.norm_eval
+    from mmdet3d.utils import register_all_modules
+
+    import asyncdepth_plugin  # noqa: F401
+    register_all_modules(init_default_scope=True)
+    net = MODELS.build(cfg.model.depth_featurizer).backbone
+    assert net.bn1.weight.requires_grad is not frozen
+    assert net.layer1[0].conv1.weight.requires_grad
