@@ -69,7 +69,40 @@ def _require(found: list, knob: str, what: str, which: str) -> list:
     return found
 
 
+def as_int(value: Any, key: str, minimum: Optional[int] = 0) -> int:
+    """``value`` of the command-line key ``key`` as an integer (``minimum`` or more).
+
+    Raises:
+        ValueError: naming the key when ``value`` is not a whole number (``abc``, ``2.5``,
+            ``True``) or is below ``minimum``.
+    """
+    ok = isinstance(value, int) and not isinstance(value, bool)
+    if isinstance(value, float) and value.is_integer():
+        value, ok = int(value), True
+    if not ok:
+        raise ValueError(f'--cfg-options {key}={value!r}: {key} must be an integer, got '
+                         f'{value!r} ({type(value).__name__})')
+    if minimum is not None and value < minimum:
+        raise ValueError(f'--cfg-options {key}={value!r}: {key} must be {minimum} or more')
+    return int(value)
+
+
+def as_bool(value: Any, key: str) -> bool:
+    """``value`` of the command-line key ``key`` as a bool (True / False only).
+
+    Raises:
+        ValueError: naming the key for anything else (``yes``, ``1``).
+    """
+    if not isinstance(value, bool):
+        raise ValueError(f'--cfg-options {key}={value!r}: {key} must be True or False, got '
+                         f'{value!r} ({type(value).__name__})')
+    return value
+
+
 def _noise(value, knob):
+    if value is not None and not isinstance(value, dict):
+        raise ValueError(f'--cfg-options {knob}={value!r}: {knob} must be a dict such as '
+                         f'dict(sigma_t=0.2, sigma_r=0.5, seed=0) or {knob}.sigma_t=0.2')
     value = dict(value or {})
     unknown = set(value) - {'sigma_t', 'sigma_r', 'seed'}
     if unknown:
@@ -112,7 +145,7 @@ def _apply_data(cfg, v):
                     raise KeyError(f'shorthand min_train_lidar_pts: the training dataset '
                                    f'{ds.get("type")!r} has no min_lidar_pts (a '
                                    'PastTraversalDataset subclass has)')
-                ds['min_lidar_pts'] = int(v['min_train_lidar_pts'])
+                ds['min_lidar_pts'] = as_int(v['min_train_lidar_pts'], 'min_train_lidar_pts')
     if v.get('data_root') is None and v.get('test_ann_file') is None:
         return
     for loader, ev_name in _EVALUATORS.items():
@@ -124,13 +157,15 @@ def _apply_data(cfg, v):
 def _apply_traversals(cfg, v):
     train_n = v.get('num_traversals')
     test_n = v.get('test_num_traversals')
-    test_n = train_n if test_n is None else test_n
+    if train_n is not None:
+        train_n = as_int(train_n, 'num_traversals')
+    test_n = train_n if test_n is None else as_int(test_n, 'test_num_traversals')
     if train_n is not None:
         for t in find_transforms(cfg, 'LoadPastTraversals', 'train'):
-            t['num_traversals'] = int(train_n)
+            t['num_traversals'] = train_n
     if test_n is not None:
         for t in find_transforms(cfg, 'LoadPastTraversals', 'test'):
-            t['num_traversals'] = int(test_n)
+            t['num_traversals'] = test_n
     for knob, which in (('train_past_noise', 'train'), ('past_noise', 'test')):
         if v.get(knob) is None:
             continue
@@ -142,7 +177,7 @@ def _apply_traversals(cfg, v):
             t.update(value)
     if v.get('sync_depth') is not None:
         found = find_transforms(cfg, 'AsyncDepthRenderer')
-        if v['sync_depth']:
+        if as_bool(v['sync_depth'], 'sync_depth'):
             _require(found, 'sync_depth', 'AsyncDepthRenderer', 'train / test')
         for t in found:
             t['sync'] = bool(v['sync_depth'])
@@ -186,7 +221,7 @@ def _apply_model(cfg, v):
         if not isinstance(feat.get('neck'), dict):
             raise KeyError(f'shorthand depth_channels: the depth featurizer {feat.get("type")!r} '
                            'has no neck whose width it could set')
-        feat['neck']['out_channels'] = int(v['depth_channels'])
+        feat['neck']['out_channels'] = as_int(v['depth_channels'], 'depth_channels', 1)
     if 'depth_featurizer_init' in v and isinstance(feat.get('backbone'), dict):
         path = v['depth_featurizer_init']
         if path is not None and not osp.isfile(path):
@@ -201,7 +236,7 @@ def _apply_schedule(cfg, v):
     loop = cfg.get('train_cfg')
     if n is None or not isinstance(loop, dict) or 'max_iters' not in loop:
         return
-    old, n = loop['max_iters'], int(n)
+    old, n = loop['max_iters'], as_int(n, 'max_iters', 1)
     loop['max_iters'] = n
     if loop.get('val_interval') is not None and (loop['val_interval'] == old
                                                  or loop['val_interval'] > n):

@@ -1,6 +1,7 @@
 """Every command-line shorthand, given as --cfg-options would give it, reaches what is
 built, and gives the same config as its values written at their full paths."""
 import argparse
+import copy
 import os.path as osp
 
 import pytest
@@ -13,6 +14,8 @@ from mmengine.registry import init_default_scope
 from mmengine.runner import Runner
 
 from asyncdepth_plugin.engine import SHORTHANDS, expand_shorthands, load_config
+from asyncdepth_plugin.engine.config_variables import follow_edited_copies
+from asyncdepth_plugin.engine.option_keys import RUNNER_KEYS
 
 NAME = 'r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'
 BASELINE = osp.join(REPO, 'configs', 'fcos3d', 'fcos3d_' + NAME)
@@ -227,7 +230,10 @@ def _at_full_paths(path, write):
         return [f'{loader}.dataset.pipeline.{i}' for i in _steps(cfg, loader, type_name)]
 
     write(options, at)
+    written = copy.deepcopy(cfg)
     cfg.merge_from_dict(options, allow_list_keys=True)
+    # as the tools merge them: the variables whose copies were edited follow
+    follow_edited_copies(written, cfg, list(options), RUNNER_KEYS)
     return cfg
 
 
