@@ -58,9 +58,11 @@ def test_study_end_to_end_and_resumes(tmp_path, monkeypatch):
         return real_eval(*args, **kwargs)
 
     monkeypatch.setattr(study, 'evaluate_model', failing_once)
-    kw = dict(preset='tiny', fmt='lyft', seed=0, iters=2, max_eval_samples=12,
+    # every 13th test frame: a few frames of every test scene (the bootstrap resamples
+    # scenes); the past-only history too (buckets of earlier drives)
+    kw = dict(preset='tiny', fmt='lyft', seed=0, iters=2, eval_frame_stride=13,
               ablation_cells=CELLS, figures=1, workers=1, progress=False,
-              configs_dir=CONFIGS)
+              configs_dir=CONFIGS, test_histories=('any', 'past'))
     with pytest.raises(RuntimeError, match='injected'):
         study.run_study(out, **kw)
     ckpt = osp.join(out, 'train', 'fcos3d', 'iter_2.pth')
@@ -70,7 +72,8 @@ def test_study_end_to_end_and_resumes(tmp_path, monkeypatch):
 
     res = study.run_study(out, **kw)
     assert os.stat(ckpt).st_mtime_ns == mtime               # not trained again
-    assert calls == ['fcos3d', 'fcos3d', 'fcos3d-asyncdepth']
+    assert calls == ['fcos3d', 'fcos3d', 'fcos3d@past', 'fcos3d-asyncdepth',
+                     'fcos3d-asyncdepth@past']
     assert res['checkpoints']['fcos3d'] == ckpt            # what the demo's drive step uses
     assert set(res['configs']) == set(res['checkpoints']) == {'fcos3d', 'fcos3d-asyncdepth'}
     rows = res['rows']['fcos3d']
@@ -81,6 +84,25 @@ def test_study_end_to_end_and_resumes(tmp_path, monkeypatch):
     assert set(saved['gains']['fcos3d']) >= {'mAP', 'mAP_0-30', 'mAP_30-50', 'DS'}
     text = open(res['results']).read()
     assert 'N_max = 0' in text and '0.2 m' in text and 'fcos3d-asyncdepth' in text
+    # every gain with its paired bootstrap interval over the test scenes
+    for key in ('fcos3d', 'fcos3d@past'):
+        iv = saved['gain_intervals'][key]['fcos3d-asyncdepth']
+        assert iv['num_groups'] >= 2 and iv['num_resamples'] == 1000
+        assert iv['low'] <= iv['gain'] <= iv['high']
+        assert iv['gain'] == pytest.approx(saved['gains'][key]['mAP'], abs=1e-6)
+    assert text.count('paired bootstrap interval') == 2
+    # past-only history: every test frame kept, scored per bucket of earlier drives
+    by = saved['history_buckets']['fcos3d@past']
+    assert set(by) == {'fcos3d@past', 'fcos3d-asyncdepth@past'}
+    base, ad = by['fcos3d@past'], by['fcos3d-asyncdepth@past']
+    assert list(base) == ['0', '1', '2', '3+']
+    frames = [base[b]['num_frames'] for b in base]
+    assert frames[0] > 0 and frames == [ad[b]['num_frames'] for b in base]
+    evaluated = json.load(open(osp.join(out, 'eval', 'fcos3d_at_past', 'metrics.json')))
+    assert sum(frames) == sum(1 for _ in range(0, len(mmengine.load(osp.join(
+        out, 'data', 'synthtown-lyft-resplit-past', 'lyft_infos_test.pkl'))['data_list']), 13))
+    assert 'by_history' in evaluated and '| earlier drives |' in text
+    assert all(osp.getsize(p) > 5000 for p in saved['history_plots'])
     assert len(res['figures']) == 2 and all(osp.getsize(f) > 10000 for f in res['figures'])
 
     # the ablation keeps finished cells: remove one, and only that one is evaluated again

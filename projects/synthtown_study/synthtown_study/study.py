@@ -15,7 +15,9 @@ last checkpoint):
    extra test history ``OUT/eval/<run>@<history>``, the same checkpoints);
 5. ``ablate``: the test-time ablations of the AsyncDepth checkpoint (``OUT/ablate``);
 6. ``figures``: Figure 1 / S1 pictures of a few test samples (``OUT/figures``);
-7. ``OUT/results.md`` / ``results.json``: the paper-layout tables.
+7. ``bootstrap/<run>``: the gain of every AsyncDepth run over its baseline with a 95 %
+   paired bootstrap interval over the test scenes (from the evaluations' frame dumps);
+8. ``OUT/results.md`` / ``results.json``: the paper-layout tables.
 
 A stage is done when its ``.done.json`` marker exists; markers are written last and
 atomically, so a kill never leaves a stage that looks finished.
@@ -35,6 +37,8 @@ from asyncdepth_plugin.engine import (
     load_config,
     load_model,
 )
+from asyncdepth_plugin.evaluation.bootstrap import paired_bootstrap_gain
+from asyncdepth_plugin.evaluation.frame_dump import load_frame_dump
 from asyncdepth_plugin.synthetic import generate_dataset, get_preset
 from asyncdepth_plugin.utils import dump_atomic
 
@@ -71,6 +75,12 @@ _PREPARED = dict(lyft='synthtown-lyft-resplit', ithaca365='synthtown-ithaca365-p
 # the test info file of each layout, relative to its prepared folder
 _TEST_INFOS = dict(lyft='lyft_infos_test.pkl', ithaca365='ithaca365_infos_test.pkl')
 TEST_HISTORIES = ('any', 'past')
+# the 'past' test data keeps every test sample, with no or one earlier drive too
+PAST_MIN_TRAVERSALS = 0
+# buckets of earlier drives the 'past' evaluation reports: 0, 1, 2, 3 or more
+HISTORY_BUCKETS = (0, 1, 2, 3)
+# the paired bootstrap of every gain over the test scenes
+BOOTSTRAP = dict(num_resamples=1000, seed=0, level=0.95)
 
 
 def resolve_pairs(pairs: Optional[Dict[str, Tuple[str, str]]], detectors: Sequence[str],
@@ -163,19 +173,60 @@ def _train(name, cfg, paths, stages, settings, quiet=False):
     return ckpt
 
 
-def _evaluate(name, cfg, ckpt, paths, stages, max_samples, frame_stride, progress):
+def _eval_dir(paths, name):
+    return osp.join(paths['eval'], name.replace('@', '_at_'))
+
+
+def _evaluate(name, cfg, ckpt, paths, stages, max_samples, frame_stride, progress,
+              data_tag=None, buckets=None):
+    """Evaluate a checkpoint (once): ``metrics.json`` and the frame dump ``frames.npz``
+    of the paired comparisons in ``OUT/eval/<name>``; ``buckets``: also by history."""
     info = stages.get(f'eval/{name}')
-    out = osp.join(paths['eval'], name.replace('@', '_at_'))
+    out = _eval_dir(paths, name)
     subset = dict(max_samples=max_samples, frame_stride=frame_stride)
-    if info is not None and info.get('checkpoint') == ckpt and info.get('subset') == subset:
+    want = dict(checkpoint=ckpt, subset=subset, data=data_tag or {},
+                buckets=list(buckets) if buckets else None)
+    if info is not None and all(info.get(k) == v for k, v in want.items()) and \
+            osp.isfile(osp.join(out, 'frames.npz')):
         return load_metrics(osp.join(out, 'metrics.json'))
     if progress:
         say(f'evaluating {name} ({out})')
+    cfg = copy.deepcopy(cfg)
+    cfg.test_evaluator.update(save_frames=True, history_buckets=want['buckets'])
     res = evaluate_model(load_model(cfg, ckpt), cfg, out, method=name,
                          max_samples=max_samples, frame_stride=frame_stride,
                          progress=progress)
-    stages.done(f'eval/{name}', dict(checkpoint=ckpt, subset=subset))
+    stages.done(f'eval/{name}', want)
     return res
+
+
+def _bootstrap(key, det, run, dumps, paths, stages, progress):
+    """The mAP gain of ``run`` over the baseline ``det`` on the same test frames, with its
+    paired bootstrap interval over test scenes (:data:`BOOTSTRAP`); cached in a stage
+    keyed by the two evaluations."""
+    stage = f'bootstrap/{_at(run, key.partition("@")[2] or "any")}'
+    base, other = dumps[det], dumps[run]
+    sig = dict(BOOTSTRAP, files=[[p, os.stat(p).st_mtime_ns] for p in (base, other)])
+    info = stages.get(stage)
+    if info is not None and info.get('signature') == sig:
+        return info['interval']
+    a, b = load_frame_dump(base), load_frame_dump(other)
+    if [g.token for g in a['gts']] != [g.token for g in b['gts']]:
+        raise ValueError(f'{base} and {other} hold different test frames: the bootstrap '
+                         'pairs both runs on the same frames')
+    num_scenes = len(set(a['scenes']))
+    if num_scenes < 2:          # a subset of one scene (tests): no interval to give
+        interval = dict(gain=None, low=None, high=None, num_groups=num_scenes,
+                        **BOOTSTRAP)
+        stages.done(stage, dict(signature=sig, interval=interval))
+        return interval
+    if progress:
+        say(f'bootstrapping the gain of {run} over {det} ({BOOTSTRAP["num_resamples"]} '
+            f'resamples of {num_scenes} test scenes)')
+    interval = paired_bootstrap_gain(a['gts'], a['preds'], b['preds'], a['classes'],
+                                     a['scenes'], **BOOTSTRAP)
+    stages.done(stage, dict(signature=sig, interval=interval))
+    return interval
 
 
 def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
@@ -226,8 +277,10 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
             checkpoint on it too (one table per history). The checkpoints are the same:
             training is offline, so a drive recorded after a training sample is data a
             deployed model may have learnt from; only the test samples' history must be
-            the past. Under ``'past'`` a test sample needs ``min_traversals`` (2) earlier
-            drives, so its test set is a subset; the baseline is evaluated on it too.
+            the past. Under ``'past'`` every test sample is kept, also those with no or
+            one earlier drive (:data:`PAST_MIN_TRAVERSALS`), and the tables add the mAP
+            per bucket of earlier drives (:data:`HISTORY_BUCKETS`), the baseline on the
+            same samples.
         pairs: ``{detector: (baseline config, AsyncDepth config)}``: config paths, e.g. the
             study's configs (:data:`STUDY_CONFIGS`); in place of ``detectors``.
 
@@ -282,26 +335,30 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                              preview=True)
         stages.done('world', world)
     create = create_lyft if fmt == 'lyft' else create_ithaca365
+    data_tags = {}
     for history in dict.fromkeys(('any', *test_histories)):     # training reads 'any'
         stage, prepared = _at('data', history), _at(paths['prepared'], history, '-')
-        if stages.get(stage) is None:
-            # its own folder, unmarked: an output there is from a run stopped before the
-            # marker
+        extra = dict(min_traversals=PAST_MIN_TRAVERSALS) if history == 'past' else {}
+        data_tags[history] = extra
+        info = stages.get(stage)
+        if info is None or {k: info.get(k) for k in extra} != extra:
+            # its own folder, unmarked (or prepared with other rules): an output there is
+            # from a run stopped before the marker, or is replaced
             if progress:
                 say(f'preparing it like real {fmt} data ({history} history) in {prepared}')
             create(paths['world'], prepared, progress=progress, overwrite=True,
-                   history=history)
-            stages.done(stage, dict(prepared=prepared))
+                   history=history, **extra)
+            stages.done(stage, dict(prepared=prepared, **extra))
 
     rows_by_detector, ablations, figure_files, gains = {}, {}, [], {}
-    all_ckpts, all_cfgs, spreads = {}, {}, {}
+    all_ckpts, all_cfgs, spreads, intervals, buckets = {}, {}, {}, {}, {}
     for det, (base_cfg, ad_cfg) in pairs.items():
         runs = [(f'{det}', base_cfg, {}, train_seed),
                 (f'{det}-asyncdepth', ad_cfg, {}, train_seed)]
         runs += [(f'{det}-asyncdepth-{v}', path, {}, train_seed)
                  for v, path in variants.get(det, {}).items()]
         runs += [(f'{det}-seed{s}', base_cfg, {}, s) for s in baseline_seeds]
-        entries, ckpts, cfgs = {h: [] for h in test_histories}, {}, {}
+        entries, ckpts, cfgs, frame_dumps = {h: [] for h in test_histories}, {}, {}, {}
         for name, config, overrides, seed in runs:
             cfg = _run_cfg(config, paths, iters, {**options, **overrides}, seed)
             cfgs[name] = cfg
@@ -316,8 +373,11 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                                            f'{_at(_PREPARED[fmt], history, "-")}/'
                                            f'{_TEST_INFOS[fmt]}'}, seed)
                 res = _evaluate(run, test_cfg, ckpts[name], paths, stages, max_eval_samples,
-                                eval_frame_stride, progress)
+                                eval_frame_stride, progress, data_tags[history],
+                                buckets=HISTORY_BUCKETS if history == 'past' else None)
                 entries[history].append(([run], res))
+                frame_dumps.setdefault(history, {})[name] = osp.join(_eval_dir(paths, run),
+                                                                     'frames.npz')
         all_ckpts.update(ckpts)
         all_cfgs.update(cfgs)
         for history in test_histories:
@@ -325,6 +385,13 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
             rows = comparison_rows(entries[history])
             rows_by_detector[key] = rows
             gains[key] = gain_summary(rows[0], rows[1])
+            intervals[key] = {
+                run: _bootstrap(key, det, run, frame_dumps[history], paths, stages, progress)
+                for run, _, _, _ in runs[1:] if not run.startswith(f'{det}-seed')}
+            by_history = {r['labels'][0]: res.get('by_history') for (_, res), r in
+                          zip(entries[history], rows)}
+            if any(v for v in by_history.values()):
+                buckets[key] = by_history
             seeds = [rows[0]] + rows[len(rows) - len(baseline_seeds):] if baseline_seeds else []
             if seeds:
                 spreads[key] = max(r['mAP'] for r in seeds) - min(r['mAP'] for r in seeds)
@@ -340,6 +407,7 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                 base_ckpt=ckpts[det], ad_ckpt=ckpts[f'{det}-asyncdepth'],
                 out_dir=osp.join(paths['figures'], det), num=figures)
     res = write_results(out, world, iters, train_seed, options, rows_by_detector, gains,
-                         ablations, figure_files, spreads)
+                         ablations, figure_files, spreads, intervals=intervals,
+                         buckets=buckets)
     res.update(checkpoints=all_ckpts, configs=all_cfgs)
     return res

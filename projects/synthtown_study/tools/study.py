@@ -11,8 +11,10 @@ Every run is a config file: ``--pair`` names a detector's baseline and AsyncDept
 config of that detector; without ``--pair``, ``--detectors`` picks the library's CPU
 pairs. Generates SynthTown, prepares it, trains the baseline and AsyncDepth (and each
 variant) with the same schedule and seed (the baseline again with each extra seed),
-evaluates them on the held-out split (again on its past-only history), runs the
-test-time ablations, draws Figure 1 / S1, and writes DIR/results.md and DIR/results.json.
+evaluates them on the held-out split (again on its past-only history, by bucket of
+earlier drives), gives every gain over the baseline with a 95 % paired bootstrap interval
+over the test scenes, runs the test-time ablations, draws Figure 1 / S1, and writes
+DIR/results.md and DIR/results.json.
 Run it again after a kill: finished stages are skipped, trainings resume.
 """
 if __package__ in (None, ''):
@@ -63,7 +65,9 @@ def parse_args(argv=None):
                         '(the seed spread)')
     p.add_argument('--test-history', nargs='+', default=['any'], choices=TEST_HISTORIES,
                    help="test samples' traversal history: any (the paper's protocol), past "
-                        '(only earlier drives; the same checkpoints evaluated again)')
+                        '(only earlier drives, every test sample kept, also those with none; '
+                        'the same checkpoints evaluated again, with mAP per bucket of earlier '
+                        'drives)')
     p.add_argument('--figures', type=int, default=3, help='test samples drawn (0: none)')
     p.add_argument('--max-eval-samples', type=int, help='evaluate the first N samples only')
     p.add_argument('--eval-frame-stride', type=int, default=1,
