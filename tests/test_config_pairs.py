@@ -19,9 +19,14 @@ ASYNCDEPTH_WORDS = ASYNCDEPTH_STEPS | {'past_depth', 'past_mask', 'depth_featuri
                                        'num_traversals', 'depth_branch', 'past_train',
                                        'past_test', 'render'}
 PIECES = sorted(glob.glob(osp.join(REPO, 'configs', '_base_', 'asyncdepth', '*.py')))
-# detector prefix -> (baseline model type, AsyncDepth model type)
+# a stock component's own keys that share a name with an AsyncDepth word: PGDHead's
+# depth_branch (the convs of its depth classifier), not the AsyncDepth branch
+OWN_KEYS = {'PGDHead': {'depth_branch'}}
+# detector prefix -> (baseline model type, AsyncDepth model type); mmdet3d's PGD is its
+# FCOSMono3D detector with PGDHead
 DETECTORS = {'fcos3d': ('FCOSMono3D', 'AsyncDepthFCOSMono3D'),
-             'lss': ('LSSDetector', 'AsyncDepthLSSDetector')}
+             'lss': ('LSSDetector', 'AsyncDepthLSSDetector'),
+             'pgd': ('FCOSMono3D', 'AsyncDepthFCOSMono3D')}
 PAIRS = sorted(p for det in DETECTORS for p in glob.glob(
     osp.join(REPO, 'configs', 'asyncdepth', f'{det}-asyncdepth_*')))
 BASELINES = sorted(p for det in DETECTORS
@@ -41,9 +46,12 @@ def baseline_of(path):
 
 
 def words(obj):
-    """Every dict key and string value in a config, nested."""
+    """Every dict key and string value in a config, nested (a component's OWN_KEYS
+    aside)."""
     if isinstance(obj, dict):
-        return set(map(str, obj)) | {w for v in obj.values() for w in words(v)}
+        own = OWN_KEYS.get(obj.get('type'), set())
+        return {str(k) for k in obj if k not in own} | {w for v in obj.values()
+                                                          for w in words(v)}
     if isinstance(obj, (list, tuple)):
         return {w for v in obj for w in words(v)}
     return {obj} if isinstance(obj, str) else set()
@@ -69,6 +77,7 @@ def strip_asyncdepth(cfg):
 def test_there_are_pairs():
     assert sum(detector_of(p) == 'fcos3d' for p in PAIRS) >= 4
     assert sum(detector_of(p) == 'lss' for p in PAIRS) >= 4
+    assert sum(detector_of(p) == 'pgd' for p in PAIRS) >= 1
 
 
 @pytest.mark.parametrize('path', BASELINES, ids=osp.basename)
