@@ -10,3 +10,4 @@ Import:
   - configs/lss/metafile.yml
   - configs/asyncdepth/metafile.yml
   - configs/smoke/metafile.yml
+  - configs/pgd/metafile.yml

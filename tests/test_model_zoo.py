@@ -60,7 +60,8 @@ def models(meta):
 
 
 def test_the_config_folders_are_found():
-    assert {'configs/fcos3d', 'configs/lss', 'configs/asyncdepth'} <= set(LIBRARY_FOLDERS)
+    assert {'configs/fcos3d', 'configs/lss', 'configs/asyncdepth', 'configs/smoke',
+            'configs/pgd'} <= set(LIBRARY_FOLDERS)
     assert 'projects/synthtown_study/configs' in PROJECT_FOLDERS
 
 

@@ -1,6 +1,6 @@
-# AsyncDepth: each config is its baseline (configs/fcos3d/, configs/lss/, the same file
-# name with -asyncdepth) + the depth branch on the past traversals' depth maps, and the
-# stock mmdet3d SMOKE with the branch. Checkpoints are not released: no model has
+# AsyncDepth: each config is its baseline (configs/fcos3d/, configs/lss/, configs/smoke/,
+# configs/pgd/, the same file name with -asyncdepth) + the depth branch on the past
+# traversals' depth maps, and the stock mmdet3d SMOKE (KITTI) with the branch. Checkpoints are not released: no model has
 # `Weights`. Results marked `Results Source: paper` are the paper's figures, not measured
 # with this code; the SynthTown configs were measured through the study configs that
 # inherit them (projects/synthtown_study/configs/metafile.yml). `Results: []`: not
@@ -19,6 +19,7 @@ Collections:
         - AsyncDepthFCOSMono3D
         - AsyncDepthLSSDetector
         - AsyncDepthSMOKEMono3D
+        - PGDHead
         - DepthFeaturizer
         - FusionConcat
         - ResNet
@@ -198,4 +199,15 @@ Models:
       Iterations: 3000
       Baseline: configs/smoke/smoke_dla34_dlaneck_gn-all_1xb4-3000it_synthtown-lyft-mono3d.py
       Purpose: the depth branch in stock SMOKE on data with past traversals (rendered after AffineResize); trained and evaluated for 2 iterations in tests/models/test_smoke_reuse.py
+    Results: []
+
+  - Name: pgd-asyncdepth_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d
+    In Collection: AsyncDepth
+    Config: configs/asyncdepth/pgd-asyncdepth_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py
+    Metadata:
+      Training Data: SynthTown (Lyft layout)
+      Training Resources: 1 process x 4 images (CPU-sized)
+      Iterations: 3000
+      Baseline: configs/pgd/pgd_r18-scratch_fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py
+      Purpose: the depth branch in stock PGD (AsyncDepthFCOSMono3D with PGDHead), by config alone; trained and evaluated for 2 iterations in tests/models/test_pgd_reuse.py
     Results: []
