@@ -4,7 +4,9 @@
 featurizer on ``past_depth`` / ``past_mask``, and the fusion; the head and losses are the
 detector's, unchanged. Each supported detector is one registered class defined here:
 ``AsyncDepthFCOSMono3D``, ``AsyncDepthSMOKEMono3D`` and ``AsyncDepthLSSDetector``; another
-detector is one line, ``class AsyncDepthX(AsyncDepthMixin, X)``, registered.
+detector is one line, ``class AsyncDepthX(AsyncDepthMixin, X)``, registered; a detector
+that is one of these with another head needs none (mmdet3d's PGD is ``FCOSMono3D`` with
+``PGDHead``: ``AsyncDepthFCOSMono3D``).
 
 The single-stage image detectors also take ``depth_supervision`` (None: off), the dense
 depth loss of :mod:`.depth_supervision` (beyond the paper).
@@ -85,7 +87,8 @@ def _widen_head(kwargs: dict, featurizer: nn.Module, fusion: nn.Module,
 
 @MODELS.register_module()
 class AsyncDepthFCOSMono3D(DepthSupervisionMixin, AsyncDepthMixin, FCOSMono3D):
-    """FCOS3D + AsyncDepth (``depth_supervision``: the optional dense depth loss)."""
+    """FCOS3D + AsyncDepth, and PGD + AsyncDepth with ``bbox_head=dict(type='PGDHead')``
+    (``depth_supervision``: the optional dense depth loss)."""
 
 
 @MODELS.register_module()
