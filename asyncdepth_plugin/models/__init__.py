@@ -1,4 +1,5 @@
 from .bev_decoder import ResidualBEVEncoder, UpsampleBEVNeck
+from .center_head import ClassNMSCenterHead, task_nms_rules
 from .compact_featurizer import CompactDepthFeaturizer, traversal_statistics
 from .data_preprocessor import AsyncDepthDataPreprocessor
 from .depth_featurizer import DepthFeaturizer, DownsampleAverage, encode_depth, pool_traversals
@@ -24,4 +25,5 @@ __all__ = ['DepthFeaturizer', 'DownsampleAverage', 'FusionConcat', 'pool_travers
            'AsyncDepthSMOKEMono3D', 'LSSDetector', 'AsyncDepthLSSDetector', 'LSSViewTransform',
            'batch_lidar2img', 'ResidualBEVEncoder', 'UpsampleBEVNeck', 'DenseDepthHead',
            'DepthSupervisionMixin',
-           'DepthSupervisedFCOSMono3D', 'DepthSupervisedSMOKEMono3D']
+           'DepthSupervisedFCOSMono3D', 'DepthSupervisedSMOKEMono3D', 'ClassNMSCenterHead',
+           'task_nms_rules']

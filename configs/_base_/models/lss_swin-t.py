@@ -5,10 +5,11 @@
 # 0.4 m cells, their 3-conv stride-2 block, the residual BEV encoder [2 x 128 s2,
 # 2 x 256 s2, 2 x 512 s1] (mmdet BasicBlocks) and their upsampling neck (the last and the
 # first stage fused, x2 up, 256 channels): the head on 0.8 m cells, a 128 x 128 heatmap on
-# Lyft (64 x 64 on Ithaca365). The stock CenterHead: shared conv 64, reg 2 / height 1 /
+# Lyft (64 x 64 on Ithaca365). CenterHead (stock): shared conv 64, reg 2 / height 1 /
 # dim 3 / rot 2 (velocity weight 0: CenterHead 1.4 always has a vel branch), focal + L1
 # (0.25), gaussian overlap 0.1, min radius 2, 500 objects; test score 0.1, pre 1000,
-# post 83, NMS 0.2 ('rotate' for every task: mmdet3d 1.4 takes one type). Depth
+# post 83, NMS 0.2; the authors' NMS per class (ClassNMSCenterHead: circle for cars,
+# centres within 2 m; rotated for the others, pedestrians' footprints x 2.5). Depth
 # supervision: the current keyframe LiDAR at feature resolution (nearest point), smooth-L1
 # (beta 1), weight 1. Where and why this differs from the authors' code:
 # docs/experiments.md, "Lift-Splat: the authors' settings and ours".
@@ -42,7 +43,7 @@ model = dict(
     bev_neck=dict(type='UpsampleBEVNeck', in_channels=[512, 128], out_channels=256,
                   in_indices=(-1, 0), scale_factor=2),
     bbox_head=dict(
-        type='CenterHead', in_channels=256, tasks=lss_tasks,
+        type='ClassNMSCenterHead', in_channels=256, tasks=lss_tasks,
         common_heads=dict(reg=(2, 2), height=(1, 2), dim=(3, 2), rot=(2, 2), vel=(2, 2)),
         share_conv_channel=64,
         bbox_coder=dict(type='CenterPointBBoxCoder', max_num=500, score_threshold=0.1,
@@ -56,4 +57,9 @@ model = dict(
                    code_weights=[1.0] * 8 + [0.0, 0.0]),
     test_cfg=dict(max_per_img=500, max_pool_nms=False, min_radius=[4, 12, 10, 1, 0.85],
                   score_threshold=0.1, nms_type='rotate', pre_max_size=1000,
-                  post_max_size=83, nms_thr=0.2))
+                  post_max_size=83, nms_thr=0.2,
+                  # the authors' rule per class (centerhead_5c/default.yaml): circle NMS
+                  # for cars (squared centre distance <= 4 m^2), rotated NMS with the
+                  # footprint x 2.5 for pedestrians; the other classes: rotated, unscaled
+                  class_nms=dict(car=dict(type='circle', min_radius=4.0),
+                                 pedestrian=dict(type='rotate', scale=2.5))))
