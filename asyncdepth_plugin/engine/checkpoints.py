@@ -12,7 +12,15 @@ orders it so that a kill at any moment leaves a complete checkpoint that
 2. ``last_checkpoint`` is replaced (written then renamed) to name it;
 3. only then the checkpoints beyond ``max_keep_ckpts`` are deleted.
 
-Temporaries left by a killed run are deleted when training starts again.
+Temporaries left by a killed run are deleted when training starts again. During training
+SIGTERM (a scheduler's stop, ``kill``) ends the run with ``SystemExit(143)`` instead of
+killing it between two bytes, so a checkpoint being written is removed and the previous
+ones and ``last_checkpoint`` stay as they were.
+
+Each checkpoint also records the run's settings (batch size, ranks, dataset length, seed,
+schedule, optimizer, model, training pipeline; ``meta.run_settings``), and ``--resume``
+refuses a checkpoint whose settings differ from the run's, naming each, unless
+``allow_changed_resume=True`` (:mod:`.resume_check`).
 
 :func:`find_resumable_checkpoint` is what ``tools/train.py --resume`` resumes from: the
 newest complete checkpoint; incomplete or corrupt files (a kill under mmengine's own hook,
@@ -23,6 +31,8 @@ import logging
 import os
 import os.path as osp
 import re
+import signal
+import threading
 import zipfile
 from typing import Callable, List, Optional, Tuple
 
@@ -31,13 +41,18 @@ from mmengine.dist import is_main_process
 from mmengine.fileio.backends import LocalBackend
 from mmengine.hooks import CheckpointHook
 from mmengine.logging import print_log
-from mmengine.runner import Runner
+from mmengine.runner import BaseLoop, Runner
 
 from ..utils import atomic_write
+from .resume_check import check_resume, run_settings
 
 __all__ = ['AtomicCheckpointHook', 'checkpoint_problem', 'find_resumable_checkpoint']
 
 _STEP = re.compile(r'^(iter|epoch)_(\d+)\.pth$')
+
+
+def _sigterm_to_exit(signum, frame):
+    raise SystemExit(128 + signum)
 
 
 def _fsync_file(path: str) -> None:
@@ -66,12 +81,35 @@ class AtomicCheckpointHook(CheckpointHook):
     without renames) it behaves as mmengine's hook."""
 
     def before_train(self, runner: Runner) -> None:
+        self._previous_sigterm = None
+        if (threading.current_thread() is threading.main_thread()
+                and signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None)):
+            # SIGTERM unwinds the run: a checkpoint being written is removed, not left
+            self._previous_sigterm = signal.signal(signal.SIGTERM, _sigterm_to_exit)
         super().before_train(runner)
         if is_main_process() and isinstance(self.file_backend, LocalBackend):
             for path in glob.glob(osp.join(glob.escape(str(self.out_dir)), '.*.pth.*.tmp')):
                 os.remove(path)
                 runner.logger.warning(f'Removed {path}: a checkpoint whose write was '
                                       'interrupted (a killed run)')
+
+    def after_run(self, runner: Runner) -> None:
+        previous = getattr(self, '_previous_sigterm', None)
+        if previous is not None and signal.getsignal(signal.SIGTERM) is _sigterm_to_exit:
+            signal.signal(signal.SIGTERM, previous)
+        self._previous_sigterm = None
+
+    def before_save_checkpoint(self, runner: Runner, checkpoint: dict) -> None:
+        """Record the run's settings in the checkpoint (compared on ``--resume``)."""
+        if isinstance(getattr(runner, '_train_loop', None), BaseLoop):
+            checkpoint.setdefault('meta', {})['run_settings'] = run_settings(runner)
+
+    def after_load_checkpoint(self, runner: Runner, checkpoint: dict) -> None:
+        """On ``--resume``: refuse a checkpoint of other run settings (or log what no
+        longer replays with ``allow_changed_resume``), before anything is restored."""
+        if runner.cfg.get('resume', False) and \
+                isinstance(getattr(runner, '_train_loop', None), BaseLoop):
+            check_resume(runner, checkpoint, runner.cfg.get('load_from'))
 
     def _save_checkpoint_with_step(self, runner: Runner, step: int, meta: dict) -> None:
         if not isinstance(self.file_backend, LocalBackend):

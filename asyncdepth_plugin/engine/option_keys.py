@@ -13,7 +13,8 @@ from mmengine.runner import Runner
 
 from .shorthands import SHORTHANDS
 
-__all__ = ['check_option_keys', 'check_option_values', 'value_at', 'RUNNER_KEYS']
+__all__ = ['check_option_keys', 'check_option_values', 'value_at', 'RUNNER_KEYS',
+           'PLUGIN_KEYS']
 
 # the top-level keys mmengine's Runner (and mmdet3d's tools) read from a config, which a
 # config need not contain: the Runner's arguments and what it reads with cfg.get
@@ -21,6 +22,9 @@ RUNNER_KEYS = frozenset(set(inspect.signature(Runner.__init__).parameters) - {'s
                         | {'runner_type', 'find_unused_parameters', 'model_wrapper_cfg',
                            'compile', 'activation_checkpointing', 'efficient_conv_bn_eval',
                            'auto_scale_lr', 'sync_bn'})
+# the top-level keys the plugin's hooks read, which a config need not contain
+PLUGIN_KEYS = frozenset({'allow_changed_resume', 'allow_partial_checkpoint',
+                         'allow_random_init'})
 
 
 def check_option_keys(cfg: Config, options: Optional[dict]) -> None:
@@ -35,7 +39,7 @@ def check_option_keys(cfg: Config, options: Optional[dict]) -> None:
     Raises:
         KeyError: naming the key and the closest known names.
     """
-    known = set(cfg.keys()) | set(SHORTHANDS) | RUNNER_KEYS
+    known = set(cfg.keys()) | set(SHORTHANDS) | RUNNER_KEYS | PLUGIN_KEYS
     for key in options or {}:
         top = str(key).split('.')[0]
         if top in known:

@@ -20,7 +20,8 @@ from asyncdepth_plugin.engine import checkpoint_problem, find_resumable_checkpoi
 SCHEDULE = osp.join(REPO, 'configs', '_base_', 'schedules', 'adamw_iters.py')
 
 # tools/train.py with a toy model and data registered; KILL_DURING=iter_N.pth kills the
-# process (SIGKILL) half-way through writing that checkpoint, wherever it is written.
+# process (SIGKILL, or the signal KILL_WITH names) half-way through writing that checkpoint,
+# wherever it is written.
 TRAIN = textwrap.dedent('''
     import os, os.path as osp, signal, sys
     import torch
@@ -53,7 +54,7 @@ TRAIN = textwrap.dedent('''
                     f.write(obj[:len(obj) // 2])
                     f.flush()
                     os.fsync(f.fileno())
-                os.kill(os.getpid(), signal.SIGKILL)
+                os.kill(os.getpid(), getattr(signal, 'SIG' + os.environ.get('KILL_WITH', 'KILL')))
             return put(self, obj, filepath)
         LocalBackend.put = put_then_die
 
@@ -81,8 +82,8 @@ def _config(tmp_path, max_keep):
     return str(script), str(path)
 
 
-def _train(script, config, work, *extra, kill=None, check=True):
-    env = {'PYTHONPATH': REPO, 'OMP_NUM_THREADS': '1'}
+def _train(script, config, work, *extra, kill=None, check=True, kill_with='KILL'):
+    env = {'PYTHONPATH': REPO, 'OMP_NUM_THREADS': '1', 'KILL_WITH': kill_with}
     if kill:
         env['KILL_DURING'] = kill
     return run_python([script, config, '--work-dir', str(work), *extra], timeout=300,
@@ -119,6 +120,19 @@ def test_a_kill_while_a_checkpoint_is_written_keeps_the_last_complete_one(tmp_pa
     assert not glob.glob(osp.join(str(work), '.*.tmp'))
     assert _iter_of(str(work / 'iter_4.pth')) == 4
     assert (work / 'last_checkpoint').read_text().strip() == str(work / 'iter_4.pth')
+
+
+def test_sigterm_while_a_checkpoint_is_written_leaves_nothing_partial(tmp_path):
+    """SIGTERM (a scheduler's stop) half-way through iter_3.pth: the run ends with exit
+    code 143, the temporary is removed at once, iter_2.pth and last_checkpoint stand."""
+    script, config = _config(tmp_path, 2)
+    work = tmp_path / 'work'
+    proc = _train(script, config, work, kill='iter_3.pth', check=False, kill_with='TERM')
+    assert proc.returncode == 128 + signal.SIGTERM, proc.stderr[-3000:]
+    assert not [p for p in os.listdir(work) if p.endswith('.tmp')], os.listdir(work)
+    assert _ckpts(work) == ['iter_1.pth', 'iter_2.pth']
+    assert (work / 'last_checkpoint').read_text().strip() == str(work / 'iter_2.pth')
+    assert checkpoint_problem(str(work / 'iter_2.pth')) is None
 
 
 def _truncate(path):
@@ -177,3 +191,69 @@ def test_checkpoint_problem_names_truncation_and_bit_flips(tmp_path):
     seen.clear()
     assert find_resumable_checkpoint(str(tmp_path), warn=seen.append) is None
     assert 'training starts from iteration 0' in seen[-1]
+
+
+def _toy_runner(tmp_path, work, options, resume=False):
+    """A Runner of the toy model (registered by :data:`TRAIN`'s classes, in process) on
+    a 2-iteration cosine schedule, loaded as the tools load it with ``options``."""
+    from mmengine.runner import Runner
+
+    from asyncdepth_plugin.engine import load_config
+    from asyncdepth_plugin.engine.checkpoints import find_resumable_checkpoint as find
+    exec(compile(TRAIN.split('kill = ')[0].replace('@MODELS.register_module()',
+                                                   '@MODELS.register_module(force=True)')
+                 .replace('@DATASETS.register_module()',
+                          '@DATASETS.register_module(force=True)'), 'toy', 'exec'), {})
+    path = tmp_path / 'cosine.py'
+    path.write_text(textwrap.dedent(f'''
+        _base_ = [{SCHEDULE!r}]
+        model = dict(type='ToyRegressor')
+        train_dataloader = dict(batch_size=2, num_workers=0, dataset=dict(type='ToySet'),
+                                sampler=dict(type='ResumableSampler', shuffle=True),
+                                collate_fn=dict(type='default_collate'))
+        max_iters = 2
+        train_cfg = dict(max_iters=max_iters, val_interval=max_iters)
+        param_scheduler = [dict(type='CosineAnnealingLR', by_epoch=False, begin=0,
+                                end=max_iters, T_max=max_iters, eta_min=1e-5)]
+        val_cfg = None
+        test_cfg = None
+        default_hooks = dict(logger=dict(interval=1), checkpoint=dict(interval=1))
+    '''))
+    cfg = load_config(str(path), options)
+    cfg.work_dir = str(work)
+    cfg.resume = resume
+    cfg.load_from = find(str(work)) if resume else None
+    return Runner.from_cfg(cfg)
+
+
+def test_resume_refuses_changed_settings_naming_them_or_logs_what_no_longer_replays(
+        tmp_path):
+    """The issue's case: batch size 2 -> 1 and max_iters 2 -> 4 (the cosine's end moves)
+    after a 2-iteration run: refused naming both, or with allow_changed_resume=True
+    resumed with a warning saying what no longer replays."""
+    from asyncdepth_plugin.engine.resume_check import ChangedResumeError
+    work = tmp_path / 'work'
+    _toy_runner(tmp_path, work, None).train()
+    recorded = load_trusted_local_checkpoint(str(work / 'iter_2.pth'),
+                                             map_location='cpu')['meta']['run_settings']
+    assert recorded['batch_size'] == 2 and recorded['dataset_length'] == 6
+    changed = {'max_iters': 4, 'train_dataloader.batch_size': 1}
+    runner = _toy_runner(tmp_path, work, changed, resume=True)
+    with pytest.raises(ChangedResumeError) as err:
+        runner.train()
+    msg = str(err.value)
+    assert 'iter_2.pth' in msg and 'batch_size: 2 -> 1' in msg
+    assert 'param_scheduler.0.end: 2 -> 4' in msg and 'T_max: 2 -> 4' in msg
+    assert 'allow_changed_resume=True' in msg
+    assert runner.iter == 0                                  # nothing was restored
+    # the same settings resume without a word; changed ones with the option, logged
+    runner = _toy_runner(tmp_path, work, dict(max_iters=2), resume=True)
+    runner.train()
+    assert runner.iter == 2
+    runner = _toy_runner(tmp_path, work, dict(changed, allow_changed_resume=True),
+                         resume=True)
+    runner.train()
+    assert runner.iter == 4
+    log = ''.join(open(p).read() for p in glob.glob(str(work / '*' / '*.log')))
+    assert re.search(r'Resuming \S*iter_2\.pth with changed settings .*what no longer '
+                     r'replays:\n\s+batch_size: 2 -> 1 \(the batches after the checkpoint', log)
