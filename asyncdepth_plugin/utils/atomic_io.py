@@ -1,12 +1,16 @@
 """Writing files so that no reader ever sees half of one: write a temp file, then rename."""
 import os
 import os.path as osp
+import re
 import tempfile
-from typing import IO, Any, Callable, Optional
+from typing import IO, Any, Callable, List, Optional
 
 import mmengine
 
-__all__ = ['atomic_write', 'dump_atomic']
+__all__ = ['atomic_write', 'dump_atomic', 'remove_temporaries']
+
+# the temporaries of atomic_write: '.' + the final name + a random part + '.tmp'
+_TEMPORARY = re.compile(r'^\..+\.tmp$')
 
 
 def atomic_write(path: str, write: Callable[[IO[bytes]], Any]) -> None:
@@ -44,3 +48,19 @@ def dump_atomic(obj: Any, path: str, file_format: Optional[str] = None) -> None:
     if isinstance(content, str):
         content = content.encode()
     atomic_write(path, lambda f: f.write(content))
+
+
+def remove_temporaries(folder: str) -> List[str]:
+    """Delete the temporaries of :func:`atomic_write` (``.NAME.XXXX.tmp``) under
+    ``folder``, left by writes a kill interrupted; returns their paths. Only for a folder
+    no live process writes (a claimed one, :mod:`.output_claim`)."""
+    removed = []
+    for d, _, files in os.walk(folder):
+        for name in files:
+            if _TEMPORARY.match(name):
+                try:
+                    os.remove(osp.join(d, name))
+                except FileNotFoundError:
+                    continue
+                removed.append(osp.join(d, name))
+    return removed

@@ -5,28 +5,36 @@ manifest of the command that builds it: a re-run of the same command resumes the
 other command discards it first (nothing of another world or setting is reused). A reader
 of ``OUT`` never sees a half-built output, and an ``OUT`` that is replaced
 (``overwrite``) stays whole until the new one is complete.
+
+One writer per output: :func:`check_out_dir` claims ``OUT`` (``OUT.lock``,
+:mod:`.output_claim`), so a second command writing the same ``OUT`` stops at once naming
+the first; the claim ends when the output is published (or the process ends). The
+temporaries a killed writer left in ``OUT.partial`` are deleted when the build resumes
+there, and on SIGTERM.
 """
 import json
 import os
 import os.path as osp
-import re
 import shutil
-from typing import List
 
-from .atomic_io import atomic_write
+from .atomic_io import atomic_write, remove_temporaries
+from .output_claim import claim_output, release_output
 
 __all__ = ['check_out_dir', 'begin_partial', 'publish_partial', 'remove_temporaries']
 
 MANIFEST = '.manifest.json'
-_TEMPORARY = re.compile(r'^\..+\.tmp$')
 
 
 def check_out_dir(out_dir: str, overwrite: bool = False) -> str:
     """Check ``out_dir`` before any work; returns its absolute path.
 
+    Claims ``out_dir`` for this process (:func:`~.output_claim.claim_output`) once the
+    checks pass; :func:`publish_partial` releases it.
+
     Raises:
         FileExistsError: if it is a file, a mount point (the final rename cannot replace
-            it), or a non-empty folder without ``overwrite``.
+            it), or a non-empty folder without ``overwrite``;
+            :class:`~.output_claim.OutputBusyError` when another live process writes it.
         PermissionError: if its parent cannot be created or written.
     """
     out_dir = osp.abspath(out_dir)
@@ -48,6 +56,7 @@ def check_out_dir(out_dir: str, overwrite: bool = False) -> str:
             raise PermissionError(f'cannot create the parent folder of {out_dir!r}: {e}')
     if not os.access(parent, os.W_OK):
         raise PermissionError(f'output location {parent!r} is not writable')
+    claim_output(out_dir)
     return out_dir
 
 
@@ -58,6 +67,7 @@ def begin_partial(out_dir: str, manifest: dict) -> str:
     manifest = json.loads(json.dumps(manifest))
     path = osp.join(work, MANIFEST)
     if osp.isdir(work):
+        remove_temporaries(work)             # of writes a kill interrupted
         try:
             with open(path) as f:
                 same = json.load(f) == manifest
@@ -68,18 +78,6 @@ def begin_partial(out_dir: str, manifest: dict) -> str:
     os.makedirs(work, exist_ok=True)
     atomic_write(path, lambda f: f.write(json.dumps(manifest).encode()))
     return work
-
-
-def remove_temporaries(folder: str) -> List[str]:
-    """Delete the temporaries of :func:`atomic_write` (``.NAME.XXXX.tmp``) under
-    ``folder``, left by writes a kill interrupted; returns their paths."""
-    removed = []
-    for d, _, files in os.walk(folder):
-        for name in files:
-            if _TEMPORARY.match(name):
-                os.remove(osp.join(d, name))
-                removed.append(osp.join(d, name))
-    return removed
 
 
 def publish_partial(work: str, out_dir: str) -> None:
@@ -102,3 +100,5 @@ def publish_partial(work: str, out_dir: str) -> None:
         raise OSError(e.errno, f'cannot rename the finished output {work} to {out_dir} '
                       f'({e.strerror}); the complete output is in {work}: move it where '
                       'you want it') from e
+    finally:
+        release_output(out_dir)

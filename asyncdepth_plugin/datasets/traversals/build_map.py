@@ -9,6 +9,11 @@ them (incrementally, see :mod:`.map`). A new map gets the dataset's selection ru
 (:data:`MAP_RULES`: the index's for that dataset) unless ``rules`` say otherwise; the map
 answers with the distance rule, which gives the index's Ithaca365 answer where every drive
 has a frame at each place (SynthTown's Ithaca365 layout; see :mod:`.map`).
+
+One writer per map: the build claims ``map_dir`` (``map_dir.lock``,
+:mod:`...utils.output_claim`), so a second build of the same map stops at once naming the
+first; the temporaries of writes a killed build interrupted are deleted when the next
+build starts, and on SIGTERM.
 """
 import os.path as osp
 from typing import Callable, Dict, Iterator, List, Optional, Sequence
@@ -16,6 +21,8 @@ from typing import Callable, Dict, Iterator, List, Optional, Sequence
 import numpy as np
 from tqdm import tqdm
 
+from ...utils.atomic_io import remove_temporaries
+from ...utils.output_claim import claim_output, release_output
 from ..ithaca365_tables import ITHACA_HISTORY_SPLITS, ITHACA_POINT_COLUMNS, Ithaca365Tables
 from ..lidar_io import load_lidar_bin
 from ..lyft_tables import LYFT_POINT_COLUMNS, open_lyft_tables
@@ -132,10 +139,21 @@ def build_map(dataset: str, root: str, map_dir: str, scenes: Optional[Sequence[s
 
     Raises:
         ValueError: for an unknown dataset; :class:`MapError` for rules other than the
-            existing map's.
+            existing map's; :class:`~...utils.output_claim.OutputBusyError` when another
+            live process builds the same map.
     """
     if dataset not in MAP_DATASETS:
         raise ValueError(f"dataset must be one of {sorted(MAP_DATASETS)}, got {dataset!r}")
+    claim_output(map_dir, folders=[map_dir])
+    try:
+        if osp.isdir(map_dir):
+            remove_temporaries(map_dir)          # of writes a killed build interrupted
+        return _append_drives(dataset, root, map_dir, scenes, progress, rules)
+    finally:
+        release_output(map_dir)
+
+
+def _append_drives(dataset, root, map_dir, scenes, progress, rules) -> dict:
     tmap = _open_or_create(dataset, map_dir, rules)
     stats = dict(appended=0, skipped=0, frames=0, bytes=0, km=0.0)
     for drive in tqdm(MAP_DATASETS[dataset](root, scenes), disable=not progress, unit='drive',
