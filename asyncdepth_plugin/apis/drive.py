@@ -106,14 +106,13 @@ def run_drive(config: Union[str, Config], checkpoint: str, map_dir: Optional[str
         img = cv2.imread(inp['images'][cam]['img_path'])
         if img is None:
             raise FileNotFoundError(f'image {inp["images"][cam]["img_path"]} unreadable')
-        k = np.eye(4)
-        k[:3, :3] = np.asarray(f['images'][cam]['cam2img'])[:3, :3]
-        l2i = k @ np.asarray(f['images'][cam]['lidar2cam'])
         gt = np.array([i['bbox_3d'] for i in f.get('instances', [])]).reshape(-1, 7)
         keep = _drawn(pred['scores_3d'], score_thr, max_boxes)
         bkeep = None if bpred is None else _drawn(bpred['scores_3d'], score_thr, max_boxes)
         video.append(draw_drive_frame(
-            img, l2i, pred['bboxes_3d_lidar'][keep], gt, pred.get('past_points'),
+            img, np.asarray(f['images'][cam]['cam2img']),
+            np.asarray(f['images'][cam]['lidar2cam']), pred['bboxes_3d_lidar'][keep], gt,
+            pred.get('past_points'),
             None if bpred is None else bpred['bboxes_3d_lidar'][bkeep],
             f'{scene} t={f["timestamp"]:.1f}s traversals={len(pred["traversals"])}'))
         records.append(dict(_jsonable(pred), scene=scene,

@@ -1,11 +1,12 @@
 """A drive you can watch, drawn: the frames and the video of
 :func:`~asyncdepth_plugin.apis.run_drive` (which runs the inferencer on a held-out drive).
 
-Each video frame, side by side: the camera image with the predicted boxes (green; the
-baseline's in orange when a baseline runs), the same image with the past traversals'
-depth overlaid (the farthest point per pixel over every traversal, coloured near = red to
-far = blue; what the map gave for that pose and time), and the bird's-eye view (LiDAR
-frame, x up; ground truth white, predictions green, baseline orange, the past points grey).
+Each video frame is the picture of the plugin's visualizer
+(:class:`~.visualizer.AsyncDepthLocalVisualizer`), side by side: the camera image with
+the predicted boxes (green; the baseline's in orange when a baseline runs; ground truth
+white), the same image with the past traversals' points drawn by depth (near red, far
+blue; what the map gave for that pose and time) and the bird's-eye view (camera frame, the
+ego at the bottom centre; the past points grey).
 
 The video is MP4 (OpenCV's ``mp4v`` encoder) or, where OpenCV cannot open an MP4 writer,
 an animated GIF (Pillow), written to a temp name and renamed.
@@ -16,107 +17,61 @@ from typing import Optional, Sequence
 
 import numpy as np
 import torch
-from mmdet3d.structures import LiDARInstance3DBoxes
+from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes, LiDARInstance3DBoxes
 
-from ..ops import render_depth
 from ..utils import atomic_write
+from .visualizer import AsyncDepthLocalVisualizer
 
-__all__ = ['draw_drive_frame', 'write_video']
+__all__ = ['draw_drive_frame', 'write_video', 'drive_visualizer']
 
-_GREEN, _ORANGE, _WHITE = (60, 220, 60), (0, 160, 255), (255, 255, 255)     # BGR
-_EDGES = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5),
-          (2, 6), (3, 7)]
-
-
-def _corners(boxes: np.ndarray) -> np.ndarray:
-    """(K, 8, 3) corners of LiDAR-frame boxes (K, 7), bottom-centre origin."""
-    if len(boxes) == 0:
-        return np.zeros((0, 8, 3))
-    return LiDARInstance3DBoxes(torch.as_tensor(np.asarray(boxes)[:, :7],
-                                                dtype=torch.float32)).corners.numpy()
+_GREEN, _ORANGE, _WHITE = (60, 220, 60), (255, 160, 0), (255, 255, 255)     # RGB
+_NAME = 'asyncdepth_drive'
 
 
-def _draw_image_boxes(img, boxes, lidar2img, color):
-    import cv2
-    for c in _corners(boxes):
-        h = np.c_[c, np.ones(8)] @ lidar2img.T
-        if np.any(h[:, 2] < 0.5):
-            continue
-        uv = (h[:, :2] / h[:, 2:3]).round().astype(int)
-        for a, b in _EDGES:
-            cv2.line(img, tuple(uv[a]), tuple(uv[b]), color, 1, cv2.LINE_AA)
+def drive_visualizer() -> AsyncDepthLocalVisualizer:
+    """The visualizer that draws drive frames (one instance per process)."""
+    if AsyncDepthLocalVisualizer.check_instance_created(_NAME):
+        return AsyncDepthLocalVisualizer.get_instance(_NAME)
+    return AsyncDepthLocalVisualizer.get_instance(_NAME)
 
 
-def _depth_overlay(img, points, lidar2img):
-    import cv2
-    h, w = img.shape[:2]
-    out = img.copy()
-    if points is None or not len(points):
-        return out
-    depth = render_depth(torch.as_tensor(points, dtype=torch.float32),
-                         torch.as_tensor(lidar2img[None], dtype=torch.float32), (h, w))[0]
-    d = depth.numpy()
-    valid = d > 0
-    if valid.any():
-        scaled = np.clip(d / 60.0 * 255, 0, 255).astype(np.uint8)
-        colour = cv2.applyColorMap(255 - scaled, cv2.COLORMAP_JET)
-        out[valid] = colour[valid]
-    return out
+def _camera_boxes(boxes: Optional[np.ndarray], lidar2cam: np.ndarray) -> CameraInstance3DBoxes:
+    """LiDAR-frame boxes (K, 7) moved into the camera frame."""
+    b = np.zeros((0, 7)) if boxes is None else np.asarray(boxes, np.float32).reshape(-1, 7)
+    lid = LiDARInstance3DBoxes(torch.as_tensor(b, dtype=torch.float32))
+    return lid.convert_to(Box3DMode.CAM, rt_mat=torch.as_tensor(np.asarray(lidar2cam),
+                                                                dtype=torch.float32))
 
 
-def _bev(size, boxes_by_colour, points, extent=50.0):
-    import cv2
-    canvas = np.zeros((size, size, 3), np.uint8)
-    scale = size / (2 * extent)
-
-    def px(xy):        # LiDAR x forward = up, y left = left
-        return np.stack([size / 2 - xy[..., 1] * scale, size / 2 - xy[..., 0] * scale], -1)
-    if points is not None and len(points):
-        p = px(points[:, :2]).astype(int)
-        ok = (p >= 0).all(1) & (p < size).all(1)
-        canvas[p[ok, 1], p[ok, 0]] = (90, 90, 90)
-    for colour, boxes in boxes_by_colour:
-        for c in _corners(boxes):
-            poly = px(c[[0, 3, 7, 4], :2]).round().astype(np.int32)
-            cv2.polylines(canvas, [poly], True, colour, 1, cv2.LINE_AA)
-    cv2.drawMarker(canvas, (size // 2, size // 2), (255, 255, 0), cv2.MARKER_TRIANGLE_UP, 8)
-    return canvas
-
-
-def draw_drive_frame(img: np.ndarray, lidar2img: np.ndarray, pred_boxes: np.ndarray,
-                     gt_boxes: np.ndarray, past_points: Optional[np.ndarray] = None,
+def draw_drive_frame(img: np.ndarray, cam2img: np.ndarray, lidar2cam: np.ndarray,
+                     pred_boxes: np.ndarray, gt_boxes: np.ndarray,
+                     past_points: Optional[np.ndarray] = None,
                      baseline_boxes: Optional[np.ndarray] = None,
-                     caption: str = '') -> np.ndarray:
-    """One video frame (BGR uint8): image with boxes | past depth overlay | BEV.
+                     caption: str = '',
+                     visualizer: Optional[AsyncDepthLocalVisualizer] = None) -> np.ndarray:
+    """One video frame (BGR uint8): image with boxes | past depth | BEV.
 
     Args:
         img (np.ndarray): (H, W, 3) BGR camera image.
-        lidar2img (np.ndarray): (4, 4) LiDAR frame -> that image's pixels.
+        cam2img (np.ndarray): (3, 3) / (4, 4) intrinsics of that image.
+        lidar2cam (np.ndarray): (4, 4) LiDAR frame -> that camera.
         pred_boxes, gt_boxes, baseline_boxes (np.ndarray): (K, 7) LiDAR-frame boxes.
         past_points (np.ndarray, optional): (P, 3) past points, current LiDAR frame.
-        caption (str): Text drawn at the top left.
+        caption (str): Text drawn at the bottom left (the drive, the time, the number of
+            traversals the frame used).
+        visualizer (AsyncDepthLocalVisualizer, optional): Defaults to
+            :func:`drive_visualizer`.
     """
-    import cv2
-    scale = max(1, int(round(240 / img.shape[0])))       # small SynthTown images: enlarge
-    if scale > 1:
-        img = cv2.resize(img, None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
-        lidar2img = np.diag([scale, scale, 1.0, 1.0]) @ lidar2img
-    left = img.copy()
+    vis = visualizer or drive_visualizer()
+    layers = [(_camera_boxes(gt_boxes, lidar2cam), _WHITE)]
     if baseline_boxes is not None:
-        _draw_image_boxes(left, baseline_boxes, lidar2img, _ORANGE)
-    _draw_image_boxes(left, pred_boxes, lidar2img, _GREEN)
-    middle = _depth_overlay(img, past_points, lidar2img)
-    h = img.shape[0]
-    layers = [(_WHITE, gt_boxes)]
-    if baseline_boxes is not None:
-        layers.append((_ORANGE, baseline_boxes))
-    layers.append((_GREEN, pred_boxes))
-    right = _bev(h, layers, past_points)
-    frame = np.concatenate([left, middle, right], 1)
-    if caption:
-        cv2.putText(frame, caption, (4, 12), cv2.FONT_HERSHEY_SIMPLEX, 0.35, _WHITE, 1,
-                    cv2.LINE_AA)
-    return frame
+        layers.append((_camera_boxes(baseline_boxes, lidar2cam), _ORANGE))
+    layers.append((_camera_boxes(pred_boxes, lidar2cam), _GREEN))
+    rgb = np.ascontiguousarray(np.asarray(img)[..., ::-1])
+    drawn = vis.draw_panels(rgb, cam2img, layers, past_points=past_points,
+                            lidar2cam=lidar2cam, caption=caption,
+                            depth_caption='past traversals (map)')
+    return np.ascontiguousarray(drawn[..., ::-1])
 
 
 def write_video(frames: Sequence[np.ndarray], path: str, fps: float = 5.0) -> str:

@@ -9,9 +9,14 @@ custom_imports = dict(imports=['asyncdepth_plugin'], allow_failed_imports=False)
 # tools do not expand the plugin's shorthands) stops the run (engine/override_check.py)
 default_hooks = dict(checkpoint=dict(type='AtomicCheckpointHook'),
                      checkpoint_match=dict(type='CheckpointMatchHook'),
-                     override_check=dict(type='OverrideCheckHook'))
+                     override_check=dict(type='OverrideCheckHook'),
+                     visualization_past_depth=dict(type='PastDepthVisualizationHook'))
 allow_partial_checkpoint = False
-# mmdet3d's visualizer, for --show / --show-dir of tools/test.py (the hook calls it with
-# mmdet3d's vis_task; mmengine's default Visualizer has no such argument)
+# mmdet3d's visualizer with the past-depth panel (image with boxes | past depth | BEV), for
+# --show / --show-dir of tools/test.py; PastDepthVisualizationHook (above) hands each
+# sample's past depth maps to it (asyncdepth_plugin/visualization/)
+custom_imports = dict(imports=['asyncdepth_plugin', 'asyncdepth_plugin.visualization'],
+                      allow_failed_imports=False)
 vis_backends = [dict(type='LocalVisBackend')]
-visualizer = dict(type='Det3DLocalVisualizer', vis_backends=vis_backends, name='visualizer')
+visualizer = dict(type='AsyncDepthLocalVisualizer', vis_backends=vis_backends,
+                  name='visualizer')
