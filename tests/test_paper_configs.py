@@ -285,3 +285,19 @@ def test_the_depth_resnet_bn_affine_trains_except_in_ithaca365_fcos3d(rel):
     net = MODELS.build(cfg.model.depth_featurizer).backbone
     assert net.bn1.weight.requires_grad is not frozen
     assert net.layer1[0].conv1.weight.requires_grad
+
+
+@pytest.mark.parametrize('name', sorted(LSS))
+@pytest.mark.parametrize('asyncdepth', [False, True], ids=['baseline', 'asyncdepth'])
+def test_lift_splat_pixel_conventions_are_the_authors(name, asyncdepth):
+    """Where a pixel convention changes what the model sees: the frustum columns on
+    linspace(0, W - 1, w), the rotation of the raw image about its centre before the
+    resize (rotate_first) and depth targets only inside the raw image."""
+    from asyncdepth_plugin.engine import find_transforms
+    path = (osp.join(REPO, 'configs', 'asyncdepth', 'lss-asyncdepth_' + LSS[name][4:])
+            if asyncdepth else osp.join(REPO, 'configs', 'lss', LSS[name]))
+    cfg = Config.fromfile(path)
+    vt = cfg.model.view_transform
+    assert vt.pixel_positions == 'linspace' and vt.depth_target_raw_bounds
+    (train_aug, ) = find_transforms(cfg, 'RandomImageAug3D', 'train')
+    assert train_aug.rotate_first and tuple(train_aug.rot_lim) == (-5.4, 5.4)

@@ -33,7 +33,7 @@ from torch import nn
 from ..structures import multiview_lidar2img
 from .view_transform import full_precision
 
-__all__ = ['LSSDetector', 'batch_lidar2img', 'drop_unused_fpn_outputs']
+__all__ = ['LSSDetector', 'batch_lidar2img', 'batch_lidar2raw', 'drop_unused_fpn_outputs']
 
 
 def drop_unused_fpn_outputs(neck: nn.Module, keep: Sequence[int]) -> int:
@@ -64,6 +64,20 @@ def batch_lidar2img(metas: Sequence[dict], device: Optional[torch.device] = None
     the packed metas (``structures.multiview_lidar2img`` per sample)."""
     return torch.as_tensor(np.stack([multiview_lidar2img(m) for m in metas]), dtype=dtype,
                            device=device)
+
+
+def batch_lidar2raw(metas: Sequence[dict], device: Optional[torch.device] = None,
+                    dtype: torch.dtype = torch.float32) -> torch.Tensor:
+    """(B, N, 4, 4) projections of the augmented LiDAR frame into the RAW images (as
+    loaded, before the image augmentation): :func:`batch_lidar2img` without the
+    ``img_aug_matrix``."""
+    out = []
+    for m in metas:
+        ori = m.get('ori_cam2img')
+        out.append(multiview_lidar2img(dict(
+            lidar2cam=m['lidar2cam'], cam2img=m['cam2img'] if ori is None else ori,
+            lidar_aug_matrix=m.get('lidar_aug_matrix'), sample_idx=m.get('sample_idx'))))
+    return torch.as_tensor(np.stack(out), dtype=dtype, device=device)
 
 
 @MODELS.register_module()
@@ -152,7 +166,12 @@ class LSSDetector(Base3DDetector):
                 raise KeyError('LSS depth supervision needs the current LiDAR points: add '
                                "LoadPointsFromFile and pack 'points', or set "
                                'view_transform.depth_loss_weight=0')
-            target = vt.depth_targets(points, lidar2img, depth.shape[-2:])
+            raw = None
+            if vt.depth_target_raw_bounds:
+                metas = [s.metainfo for s in batch_data_samples]
+                raw = (batch_lidar2raw(metas, device=lidar2img.device),
+                       [tuple(m['ori_shape'][:2]) for m in metas])
+            target = vt.depth_targets(points, lidar2img, depth.shape[-2:], raw=raw)
             losses['loss_depth'] = vt.depth_loss(depth, target)
         return losses
 

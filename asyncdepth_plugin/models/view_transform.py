@@ -8,8 +8,9 @@ Geometry (``asyncdepth_plugin/structures/projection.py``): each camera's ``lidar
 (``compose_lidar2img``: image augmentation, intrinsics, extrinsics and the inverse of the
 scene augmentation) maps augmented-LiDAR points to ``[u z, v z, z, 1]`` of the final
 image; the frustum point of feature pixel (i, j) at bin depth d is
-``inv(lidar2img) @ [u d, v d, d, 1]`` with ``(u, v) = ((j + 0.5) s, (i + 0.5) s)``, the
-pixel's centre (pixel j covers ``[j, j + 1)``).
+``inv(lidar2img) @ [u d, v d, d, 1]``. ``pixel_positions='centres'``: ``(u, v) =
+((j + 0.5) s, (i + 0.5) s)``, the feature pixel's centre (pixel j covers ``[j, j + 1)``);
+``'linspace'`` (the authors'): ``u = linspace(0, W - 1, w)[j]``, ``v`` likewise, W = w s.
 
 Depth bins are ``arange(lo, hi, step)`` metres (default [1, 60) in 0.5 m: 118 bins, as
 BEVFusion and the authors); the expected depth of a pixel is the softmax-weighted sum of
@@ -26,7 +27,28 @@ from mmengine.model import BaseModule
 
 from ..ops import bev_cell_index, bev_pool, nearest_depth_per_cell, render_depth
 
-__all__ = ['LSSViewTransform', 'full_precision']
+__all__ = ['LSSViewTransform', 'full_precision', 'raw_image_mask', 'PIXEL_POSITIONS']
+
+PIXEL_POSITIONS = ('centres', 'linspace')
+
+
+def raw_image_mask(points: torch.Tensor, lidar2raw: torch.Tensor,
+                   raw_hw: Tuple[int, int]) -> torch.Tensor:
+    """(N, P) whether each point lies in front of camera n and projects inside its raw
+    image ``[0, W0) x [0, H0)`` (the authors' ``raw_image_size`` test).
+
+    Args:
+        points (Tensor): (P, 3) augmented-LiDAR points.
+        lidar2raw (Tensor): (N, 4, 4) projections into the raw (un-augmented) images.
+        raw_hw (tuple[int, int]): (H0, W0).
+    """
+    hom = torch.cat([points, points.new_ones(points.shape[0], 1)], 1)
+    q = torch.einsum('nij,pj->npi', lidar2raw, hom)                   # (N, P, 4)
+    z = q[..., 2]
+    u = q[..., 0] / z.clamp(min=1e-5)
+    v = q[..., 1] / z.clamp(min=1e-5)
+    h0, w0 = float(raw_hw[0]), float(raw_hw[1])
+    return (z > 0) & (u >= 0) & (u < w0) & (v >= 0) & (v < h0)
 
 
 @contextmanager
@@ -59,6 +81,14 @@ class LSSViewTransform(BaseModule):
             (authors: (-10, 10)); None: the z range of ``pc_range``.
         depth_loss_weight (float): Weight of the depth supervision (0: none).
         depth_loss_beta (float): Smooth-L1 beta of the depth loss. Defaults to 1.
+        pixel_positions (str): Where the frustum's rays leave the image: 'centres' (each
+            feature pixel's centre) or 'linspace' (the authors': ``linspace(0, W - 1, w)``,
+            so the last column sits at the image's last pixel). Defaults to 'centres'.
+        depth_target_raw_bounds (bool): Supervise depth only with the current points that
+            project inside the RAW (un-augmented) image, as the authors (their
+            ``raw_image_size`` mask): no target where the augmented image shows padding or
+            the rotation's black corners. The detector passes the raw projections
+            (``depth_targets(raw=...)``). Defaults to False.
         init_cfg (dict, optional): mmengine init config.
     """
 
@@ -66,10 +96,16 @@ class LSSViewTransform(BaseModule):
                  pc_range: Sequence[float], cell_size: Sequence[float],
                  dbound: Sequence[float] = (1.0, 60.0, 0.5), downsample: int = 1,
                  depth_loss_weight: float = 1.0, depth_loss_beta: float = 1.0,
-                 zbound: Optional[Sequence[float]] = None, init_cfg: Optional[dict] = None):
+                 zbound: Optional[Sequence[float]] = None, pixel_positions: str = 'centres',
+                 depth_target_raw_bounds: bool = False, init_cfg: Optional[dict] = None):
         super().__init__(init_cfg=init_cfg)
         if downsample not in (1, 2):
             raise ValueError(f'downsample must be 1 or 2, got {downsample}')
+        if pixel_positions not in PIXEL_POSITIONS:
+            raise ValueError(f'pixel_positions must be one of {PIXEL_POSITIONS}, got '
+                             f'{pixel_positions!r}')
+        self.pixel_positions = pixel_positions
+        self.depth_target_raw_bounds = bool(depth_target_raw_bounds)
         lo, hi, step = (float(v) for v in dbound)
         if not (0 < lo < hi and step > 0):
             raise ValueError(f'dbound must be (lo, hi, step) with 0 < lo < hi, got {dbound}')
@@ -118,8 +154,12 @@ class LSSViewTransform(BaseModule):
         h, w = feat_hw
         s = float(self.feat_stride)
         dev, dt = lidar2img.device, lidar2img.dtype
-        v = (torch.arange(h, device=dev, dtype=dt) + 0.5) * s
-        u = (torch.arange(w, device=dev, dtype=dt) + 0.5) * s
+        if self.pixel_positions == 'linspace':
+            v = torch.linspace(0, h * s - 1, h, device=dev, dtype=dt)
+            u = torch.linspace(0, w * s - 1, w, device=dev, dtype=dt)
+        else:
+            v = (torch.arange(h, device=dev, dtype=dt) + 0.5) * s
+            u = (torch.arange(w, device=dev, dtype=dt) + 0.5) * s
         d = self.bin_depths.to(dev, dt)
         dd, vv, uu = torch.meshgrid(d, v, u, indexing='ij')              # (D, h, w)
         pix = torch.stack([uu * dd, vv * dd, dd, torch.ones_like(dd)], -1)  # (D, h, w, 4)
@@ -172,7 +212,9 @@ class LSSViewTransform(BaseModule):
             return bev_cell_index(pts, self.pool_range, self.cell_size)
 
     def depth_targets(self, points: Sequence[torch.Tensor], lidar2img: torch.Tensor,
-                      feat_hw: Tuple[int, int]) -> torch.Tensor:
+                      feat_hw: Tuple[int, int],
+                      raw: Optional[Tuple[torch.Tensor, Sequence[Tuple[int, int]]]] = None
+                      ) -> torch.Tensor:
         """(B * N, h, w) depth of the NEAREST current LiDAR point per feature pixel, -1
         where none: the scan rendered with ``reduce='nearest'`` into the (h * s, w * s)
         input, then ``nearest_depth_per_cell`` (s = ``feat_stride``).
@@ -181,12 +223,27 @@ class LSSViewTransform(BaseModule):
             points (Sequence[Tensor]): B clouds (P_b, >=3), augmented LiDAR frame.
             lidar2img (Tensor): (B, N, 4, 4) projections into the final images.
             feat_hw (tuple[int, int]): (h, w).
+            raw (tuple, optional): ``(lidar2raw, raw_hw)``: (B, N, 4, 4) projections of
+                the augmented LiDAR frame into the RAW images and their B (H0, W0); with
+                ``depth_target_raw_bounds``, a camera's target keeps only the points in
+                front of it that land inside its raw image.
         """
         h, w = int(feat_hw[0]), int(feat_hw[1])
         img_hw = (h * self.feat_stride, w * self.feat_stride)
+        if self.depth_target_raw_bounds and raw is None:
+            raise ValueError('LSSViewTransform: depth_target_raw_bounds needs the raw '
+                             'projections (depth_targets(raw=(lidar2raw, raw_hw)))')
         with full_precision(lidar2img.device):
-            out = [render_depth(p[:, :3].float(), m.float(), img_hw, reduce='nearest')
-                   for p, m in zip(points, lidar2img)]
+            out = []
+            for b, (p, m) in enumerate(zip(points, lidar2img)):
+                p = p[:, :3].float()
+                if not self.depth_target_raw_bounds:
+                    out.append(render_depth(p, m.float(), img_hw, reduce='nearest'))
+                    continue
+                inside = raw_image_mask(p, raw[0][b].float(), raw[1][b])   # (N, P)
+                out.append(torch.cat([render_depth(p[inside[n]], m[n:n + 1].float(), img_hw,
+                                                   reduce='nearest')
+                                      for n in range(m.shape[0])], 0))
             return nearest_depth_per_cell(torch.cat(out, 0), (h, w))
 
     def depth_loss(self, depth_probs: torch.Tensor, target: torch.Tensor) -> torch.Tensor:

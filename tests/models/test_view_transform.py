@@ -87,3 +87,46 @@ def test_the_expected_depth_is_fp32_under_autocast():
     with torch.autocast('cpu', dtype=torch.bfloat16):
         loss = vt.depth_loss(probs, target)
     assert loss.dtype == torch.float32
+
+
+def test_linspace_frustum_columns_are_the_authors():
+    """pixel_positions='linspace': ray j leaves the image at linspace(0, W - 1, w)[j]
+    (row likewise), the authors' frustum; 'centres': at (j + 0.5) s."""
+    l2i = _ring(n=1)
+    for mode, expect_u, expect_v in (
+            ('linspace', torch.linspace(0, HW[1] - 1, FEAT_HW[1]),
+             torch.linspace(0, HW[0] - 1, FEAT_HW[0])),
+            ('centres', (torch.arange(FEAT_HW[1]) + 0.5) * STRIDE,
+             (torch.arange(FEAT_HW[0]) + 0.5) * STRIDE)):
+        pts = _vt(pixel_positions=mode).frustum(l2i, FEAT_HW)[0, 0]     # (D, h, w, 3)
+        hom = torch.cat([pts, torch.ones_like(pts[..., :1])], -1)
+        q = torch.einsum('ij,dhwj->dhwi', l2i[0, 0], hom)
+        u, v = q[..., 0] / q[..., 2], q[..., 1] / q[..., 2]
+        assert torch.allclose(u[5, 3], expect_u, atol=1e-2)
+        assert torch.allclose(v[5, :, 7], expect_v, atol=1e-2)
+    import pytest
+    with pytest.raises(ValueError, match='pixel_positions'):
+        _vt(pixel_positions='corners')
+
+
+def test_depth_targets_keep_only_points_inside_the_raw_image():
+    """depth_target_raw_bounds (the authors' raw_image_size mask): a point that the image
+    augmentation moves into the final image from outside the raw one (padding, rotated-out
+    corners) gives no target."""
+    raw = _ring(n=1)                                     # the raw image: 384 x 800
+    shift = torch.eye(4)
+    shift[0, 2] = 100.0                        # the final image: raw u + 100 (on [u z, v z, z])
+    final = (shift @ raw[0, 0])[None, None]
+    # two points 20 m ahead: raw u = 400 (inside both) and raw u = -60 (final u = 40)
+    depth, f = 20.0, 560.0
+    pts = torch.tensor([[depth, 0.0, 1.6], [depth, (400 + 60) * depth / f, 1.6]])
+    plain = _vt().depth_targets([pts], final, FEAT_HW)
+    masked = _vt(depth_target_raw_bounds=True).depth_targets(
+        [pts], final, FEAT_HW, raw=(raw, [HW]))
+    assert int((plain > 0).sum()) == 2 and int((masked > 0).sum()) == 1
+    kept = torch.nonzero(masked[0] > 0)[0]
+    assert kept[1].item() == (400 + 100) // STRIDE                # the raw-inside point
+    assert torch.allclose(masked[masked > 0], torch.tensor([depth]))
+    import pytest
+    with pytest.raises(ValueError, match='raw projections'):
+        _vt(depth_target_raw_bounds=True).depth_targets([pts], final, FEAT_HW)

@@ -24,10 +24,13 @@ __all__ = ['RandomImageAug3D', 'sample_image_aug']
 def sample_image_aug(src_hw: Tuple[int, int], final_hw: Tuple[int, int],
                      resize_lim: Tuple[float, float], bot_pct_lim: Tuple[float, float],
                      rot_lim: Tuple[float, float], rand_flip: bool, train: bool,
-                     rng: Union[np.random.Generator, ModuleType]) -> Tuple[np.ndarray, dict]:
+                     rng: Union[np.random.Generator, ModuleType],
+                     rotate_first: bool = False) -> Tuple[np.ndarray, dict]:
     """The (3, 3) pixel map of one draw: resize, crop to ``final_hw``, flip, rotate about
-    the final image's centre. Test mode: the middle of ``resize_lim``, the middle of
-    ``bot_pct_lim``, a horizontally centred crop, no flip, no rotation."""
+    the final image's centre; with ``rotate_first`` (the authors' ``rotate_first=True``)
+    rotate the source image about ITS centre first, then resize, crop and flip. Test mode:
+    the middle of ``resize_lim``, the middle of ``bot_pct_lim``, a horizontally centred
+    crop, no flip, no rotation."""
     h0, w0 = src_hw
     fh, fw = final_hw
     if train:
@@ -41,15 +44,20 @@ def sample_image_aug(src_hw: Tuple[int, int], final_hw: Tuple[int, int],
     top = int((1 - bot) * nh) - fh
     left = int(rng.uniform(0, max(0.0, nw - fw))) if train else int(max(0.0, nw - fw) / 2)
     m = np.array([[scale, 0, -left], [0, scale, -top], [0, 0, 1.0]])
+    if angle and rotate_first:
+        m = m @ _rotation(angle, w0 / 2, h0 / 2)
     if flip:
         m = np.array([[-1.0, 0, fw], [0, 1, 0], [0, 0, 1]]) @ m
-    if angle:
-        c, s = np.cos(np.deg2rad(angle)), np.sin(np.deg2rad(angle))
-        cx, cy = fw / 2, fh / 2
-        rot = np.array([[c, -s, cx - c * cx + s * cy], [s, c, cy - s * cx - c * cy],
-                        [0, 0, 1.0]])
-        m = rot @ m
+    if angle and not rotate_first:
+        m = _rotation(angle, fw / 2, fh / 2) @ m
     return m, dict(scale=scale, crop=(left, top), flip=flip, rotate=angle)
+
+
+def _rotation(angle: float, cx: float, cy: float) -> np.ndarray:
+    """(3, 3) rotation by ``angle`` degrees (from +u towards +v) about (cx, cy)."""
+    c, s = np.cos(np.deg2rad(angle)), np.sin(np.deg2rad(angle))
+    return np.array([[c, -s, cx - c * cx + s * cy], [s, c, cy - s * cx - c * cy],
+                     [0, 0, 1.0]])
 
 
 @TRANSFORMS.register_module()
@@ -75,12 +83,17 @@ class RandomImageAug3D(BaseTransform):
         is_train (bool): Random draws; otherwise the deterministic test setting.
         seed (int, optional): Seed of the transform's own generator (None: numpy's global
             state, reseeded per worker by mmengine).
+        rotate_first (bool): Rotate the SOURCE image about its own centre before the
+            resize and crop (the authors' ``rotate_first=True`` in their Lift-Splat
+            configs; the rotated content then depends on where the crop falls), instead
+            of the final image about its centre. Defaults to False.
     """
 
     def __init__(self, final_hw: Tuple[int, int], resize_lim: Tuple[float, float],
                  bot_pct_lim: Tuple[float, float] = (0.0, 0.0),
                  rot_lim: Tuple[float, float] = (0.0, 0.0), rand_flip: bool = False,
-                 is_train: bool = True, seed: Optional[int] = None) -> None:
+                 is_train: bool = True, seed: Optional[int] = None,
+                 rotate_first: bool = False) -> None:
         if len(final_hw) != 2 or min(final_hw) <= 0:
             raise ValueError(f'final_hw must be a positive (H, W), got {final_hw}')
         if not 0 < resize_lim[0] <= resize_lim[1]:
@@ -88,12 +101,13 @@ class RandomImageAug3D(BaseTransform):
         self.final_hw = tuple(int(x) for x in final_hw)
         self.resize_lim, self.bot_pct_lim, self.rot_lim = resize_lim, bot_pct_lim, rot_lim
         self.rand_flip, self.is_train = rand_flip, is_train
+        self.rotate_first = bool(rotate_first)
         self.rng = np.random.default_rng(seed) if seed is not None else np.random
 
     def _one(self, img):
         m, draw = sample_image_aug(img.shape[:2], self.final_hw, self.resize_lim,
                                    self.bot_pct_lim, self.rot_lim, self.rand_flip,
-                                   self.is_train, self.rng)
+                                   self.is_train, self.rng, self.rotate_first)
         # cv2 maps pixel centres (integers); ours are at +0.5: conjugate by the shift
         half = np.array([[1, 0, 0.5], [0, 1, 0.5], [0, 0, 1.0]])
         centres = np.linalg.inv(half) @ m @ half
@@ -118,4 +132,4 @@ class RandomImageAug3D(BaseTransform):
         return (f'{self.__class__.__name__}(final_hw={self.final_hw}, '
                 f'resize_lim={self.resize_lim}, bot_pct_lim={self.bot_pct_lim}, '
                 f'rot_lim={self.rot_lim}, rand_flip={self.rand_flip}, '
-                f'is_train={self.is_train})')
+                f'is_train={self.is_train}, rotate_first={self.rotate_first})')

@@ -2,9 +2,11 @@
 # one sample per frame and its six cameras (load_type='frame_based'); raw 1024 x 1224
 # resized by [0.60, 0.72] (test 0.66) and cropped to 384 x 800 with the bottom 17 % of
 # the resized image cut in training and test alike (the authors' bot_pct_lim
-# [0.17, 0.17]), +-5.4 deg rotation and flip, recorded in img_aug_matrix
-# (RandomImageAug3D); 3D rotation +-0.3925 rad, scale [0.95, 1.05], flips of both axes, recorded in lidar_aug_matrix and
-# applied to the boxes and to the current and past points alike (RandomSceneAug3D);
+# [0.17, 0.17]), +-5.4 deg rotation (of the raw image about its centre, before the resize,
+# as the authors' rotate_first) and flip, recorded in img_aug_matrix (RandomImageAug3D);
+# 3D rotation +-0.3925 rad, scale [0.95, 1.05], flips of both axes, recorded in
+# lidar_aug_matrix and applied to the boxes and to the current and past points alike
+# (RandomSceneAug3D);
 # range [-51.2, 51.2] m. Frame-level predictions in the LiDAR frame: no camera merge.
 # Data: tools/create_data.py lyft --root data/lyft --out data/lyft-resplit
 _base_ = ['./lyft-resplit-mono3d.py']
@@ -19,7 +21,8 @@ load_train = [
 load_test = load_train[1:2]
 aug_train = [
     dict(type='RandomImageAug3D', final_hw=(384, 800), resize_lim=(0.60, 0.72),
-         bot_pct_lim=bot_pct_lim, rot_lim=(-5.4, 5.4), rand_flip=True, is_train=True),
+         bot_pct_lim=bot_pct_lim, rot_lim=(-5.4, 5.4), rand_flip=True, is_train=True,
+         rotate_first=True),
     dict(type='RandomSceneAug3D', rot_range=(-0.3925, 0.3925), scale_range=(0.95, 1.05),
          flip_x_ratio=0.5, flip_y_ratio=0.5),
     dict(type='ObjectRangeFilter', point_cloud_range=point_cloud_range)]

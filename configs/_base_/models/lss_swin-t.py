@@ -37,7 +37,10 @@ model = dict(
     bev_out_stride=1,
     view_transform=dict(type='LSSViewTransform', in_channels=256, out_channels=80,
                         feat_stride=8, dbound=(1.0, 60.0, 0.5), zbound=(-10.0, 10.0),
-                        downsample=2, depth_loss_weight=1.0, depth_loss_beta=1.0),
+                        downsample=2, depth_loss_weight=1.0, depth_loss_beta=1.0,
+                        # the authors' frustum columns (linspace(0, W - 1, w)) and depth
+                        # targets only from points inside the raw image
+                        pixel_positions='linspace', depth_target_raw_bounds=True),
     bev_backbone=dict(type='ResidualBEVEncoder', in_channels=80,
                       blocks=[(2, 128, 2), (2, 256, 2), (2, 512, 1)]),
     bev_neck=dict(type='UpsampleBEVNeck', in_channels=[512, 128], out_channels=256,

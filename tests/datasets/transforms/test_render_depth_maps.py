@@ -400,3 +400,26 @@ def test_past_points_outside_the_point_cloud_range_do_not_reach_the_maps(name):
     assert plain['past_depth'][0].max().item() == pytest.approx(10.0)
     with pytest.raises(ValueError, match='point_range'):
         TRANSFORMS.build(dict(type='AsyncDepthRenderer', point_range=[0, 0, 0, 1, 1]))
+
+
+def test_rotate_first_turns_the_source_about_its_centre_and_stays_aligned():
+    """The authors' rotate_first: the raw image rotates about its own centre before the
+    resize and crop, so the source centre lands where it lands unrotated (the final image's
+    centre stays put without rotate_first); image and depth maps stay aligned."""
+    from asyncdepth_plugin.datasets.transforms.image_aug import sample_image_aug
+    src, final = (96, 128), (80, 112)
+    args = (src, final, (1.2, 1.2), (0.1, 0.1), (25.0, 25.0), False, True)
+    still, _ = sample_image_aug(*args[:4], (0.0, 0.0), False, True, np.random.default_rng(0))
+    first, _ = sample_image_aug(*args, np.random.default_rng(0), rotate_first=True)
+    last, _ = sample_image_aug(*args, np.random.default_rng(0), rotate_first=False)
+    c_src = np.array([src[1] / 2, src[0] / 2, 1.0])
+    c_fin = np.array([final[1] / 2, final[0] / 2, 1.0])
+    assert np.allclose(first @ c_src, still @ c_src)
+    assert np.allclose(last @ np.linalg.inv(still) @ c_fin, c_fin)
+    assert not np.allclose(first, last)                    # another image: the bottom crop
+    aug = TRANSFORMS.build(dict(type='RandomImageAug3D', final_hw=final, resize_lim=(1.2, 1.2),
+                                bot_pct_lim=(0.1, 0.1), rot_lim=(25.0, 25.0), rand_flip=True,
+                                seed=3, rotate_first=True))
+    renderer = TRANSFORMS.build(dict(type='AsyncDepthRenderer'))
+    for i in range(4):
+        assert image_depth_iou(renderer(aug(painted_sample(sample_idx=i)))) > 0.9
