@@ -34,12 +34,24 @@ from mmengine import fileio
 from ..structures import enough_lidar_points
 from ..utils.sample_rng import replacement_rng, sample_rngs, stream_key
 from .frame_samples import MONO_LOADERS, frame_samples
+from .info_checks import (
+    check_info_dataset,
+    check_traversal_count,
+    image_error,
+    image_problems,
+    log_traversal_counts,
+    traversal_counts,
+)
 
 __all__ = ['PastTraversalDataset', 'LyftResplitDataset', 'Ithaca365Dataset']
 
 
 class PastTraversalDataset(Det3DDataset):
     """Base of the AsyncDepth datasets.
+
+    An info file whose ``metainfo.dataset`` is not the class's ``INFO_DATASET`` is
+    refused when it is loaded; the samples without any past traversal are counted
+    (``traversal_counts``) and logged (:mod:`.info_checks`).
 
     Args:
         load_type (str): 'frame_based' or 'mv_image_based'. Defaults to 'frame_based'.
@@ -52,6 +64,9 @@ class PastTraversalDataset(Det3DDataset):
         **kwargs: Det3DDataset arguments (``data_root`` = the raw dataset root, where the
             sensor file names of the infos are relative to).
     """
+
+    #: the ``metainfo.dataset`` of the info files this class reads (None: any)
+    INFO_DATASET: Optional[str] = None
 
     def __init__(self, load_type: str = 'frame_based', traversal_store: Optional[str] = None,
                  min_lidar_pts: int = 0, **kwargs) -> None:
@@ -69,6 +84,8 @@ class PastTraversalDataset(Det3DDataset):
                              "'frame_based' gives every camera of a frame (Lift-Splat)")
         self.load_type = load_type
         self._store_arg = traversal_store
+        self._pipeline_cfg = list(kwargs.get('pipeline') or [])
+        self._info_checked = False
         kwargs.setdefault('modality', dict(use_lidar=True, use_camera=True))
         kwargs.setdefault('data_prefix', dict(pts='', img=''))
         if load_type == 'mv_image_based':
@@ -98,6 +115,11 @@ class PastTraversalDataset(Det3DDataset):
             raise ValueError(f'info file {self.ann_file} has no sample (its data_list is '
                              'empty): make it again with tools/create_data.py, or give '
                              'another ann_file')
+        # traversal counts (info_checks.py)
+        self.traversal_counts = traversal_counts(data_list)
+        log_traversal_counts(self.traversal_counts, self.metainfo, self.ann_file,
+                             self.test_mode)
+        check_traversal_count(self._pipeline_cfg, self.traversal_counts, self.ann_file)
         return data_list
 
     def _exists(self, path: str, test) -> bool:
@@ -113,37 +135,27 @@ class PastTraversalDataset(Det3DDataset):
 
     def prepare_data(self, idx: int) -> Optional[dict]:
         """The pipeline's output for sample ``idx``; when the pipeline fails on an image
-        that cannot be decoded (truncated or corrupt file), the error names the file."""
+        that is missing or cannot be decoded (truncated or corrupt), the error names the
+        file and which of the two (:func:`..info_checks.image_error`)."""
         try:
             return super().prepare_data(idx)
         except Exception as e:
-            bad = self._undecodable_images(idx)
-            if not bad:
+            paths = [img.get('img_path') for img in
+                     self.get_data_info(int(idx)).get('images', {}).values()]
+            problems = image_problems(p for p in paths if p)
+            if not problems:
                 raise
-            raise ValueError(f'image {bad[0]} cannot be decoded (a truncated or corrupt '
-                             f'file; sample {int(idx)} of {self.ann_file}): replace the file, '
-                             f'or make the dataset again ({type(e).__name__}: {e})') from e
-
-    def _undecodable_images(self, idx: int) -> List[str]:
-        """The image files of sample ``idx`` that are missing or do not decode."""
-        import mmcv
-        bad = []
-        for img in self.get_data_info(int(idx)).get('images', {}).values():
-            path = img.get('img_path')
-            if not path:
-                continue
-            try:
-                with open(path, 'rb') as f:
-                    ok = mmcv.imfrombytes(f.read()) is not None
-            except OSError:
-                ok = False
-            if not ok:
-                bad.append(path)
-        return bad
+            raise image_error(problems, idx, self.ann_file, self.metainfo,
+                              self.data_prefix, e) from e
 
     def parse_data_info(self, info: dict) -> Union[dict, List[dict]]:
         """The sample(s) of one frame, with ``past_traversals`` and ``traversal_store``
-        (:func:`..frame_samples.frame_samples`, shared with the inferencer)."""
+        (:func:`..frame_samples.frame_samples`, shared with the inferencer). Before the
+        first, the file's dataset is compared with the class's (info_checks.py)."""
+        if not self._info_checked:
+            check_info_dataset(self.INFO_DATASET, self.metainfo, self.ann_file,
+                               type(self).__name__)
+            self._info_checked = True
         def parse(sample: dict) -> dict:
             sample['instances'] = self._seen(sample['instances'], info)
             return super(PastTraversalDataset, self).parse_data_info(sample)
@@ -224,9 +236,11 @@ class PastTraversalDataset(Det3DDataset):
 class LyftResplitDataset(PastTraversalDataset):
     """Lyft L5 with the geographic re-split (info files from tools/create_data.py lyft)."""
     METAINFO = dict(classes=('car', 'truck', 'bus', 'bicycle', 'pedestrian'))
+    INFO_DATASET = 'lyft'
 
 
 @DATASETS.register_module()
 class Ithaca365Dataset(PastTraversalDataset):
     """Ithaca365 (info files from tools/create_data.py ithaca365)."""
     METAINFO = dict(classes=('car', 'pedestrian'))
+    INFO_DATASET = 'ithaca365'

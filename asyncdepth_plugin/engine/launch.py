@@ -122,6 +122,8 @@ def train_main(argv: Optional[list] = None) -> Runner:
     for note in notes:
         runner.logger.warning(note)
     runner.train()
+    _log_traversal_summary(runner, [('train_dataloader', 'trained on'),
+                                    ('val_dataloader', 'validated')])
     _end_distributed()
     return runner
 
@@ -137,8 +139,22 @@ def test_main(argv: Optional[list] = None) -> dict:
     cfg = apply_test_args(cfg, args)
     runner = build_runner(cfg)
     metrics = runner.test()
+    _log_traversal_summary(runner, [('test_dataloader', 'evaluated')])
     _end_distributed()
     return metrics
+
+
+def _log_traversal_summary(runner: Runner, loaders) -> None:
+    """The run's summary of samples without past traversals (datasets/info_checks.py)."""
+    from ..datasets.info_checks import traversal_summary
+    for name, what in loaders:
+        try:
+            loader = getattr(runner, name)
+        except (RuntimeError, AttributeError, TypeError):     # no such loop in this run
+            continue
+        line = traversal_summary(getattr(loader, 'dataset', None), what)
+        if line is not None:
+            runner.logger.info(f'Summary: {line}')
 
 
 def _end_distributed():

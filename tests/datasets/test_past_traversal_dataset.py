@@ -185,3 +185,90 @@ def test_a_missing_info_file_names_what_to_run_and_the_data_root_trap(tmp_path):
     with pytest.raises(FileNotFoundError, match='was interrupted, run it again'):
         DATASETS.build(dict(type='LyftResplitDataset', ann_file=str(tmp_path / 'x' / 'i.pkl'),
                             pipeline=[]))
+
+
+def _mm_log():
+    """The warnings and infos mmengine's current logger receives (a list, filled)."""
+    import logging
+
+    from mmengine.logging import MMLogger
+    seen = []
+
+    class Keep(logging.Handler):
+        def emit(self, record):
+            seen.append(record.getMessage())
+    logger = MMLogger.get_current_instance()
+    handler = Keep(level=logging.INFO)
+    logger.addHandler(handler)
+    return seen, lambda: logger.removeHandler(handler)
+
+
+def test_infos_of_another_dataset_are_refused_naming_both(prepared_lyft, prepared_ithaca):
+    """Ithaca365 infos under the Lyft dataset class (and the other way round): refused
+    when the dataset is built, naming the file, what it holds and what the class reads."""
+    ithaca = osp.join(prepared_ithaca[1], 'ithaca365_infos_test.pkl')
+    with pytest.raises(ValueError, match=rf"info file {ithaca} holds ithaca365 data \("
+                                         r"metainfo dataset='ithaca365', cameras \[.*\], "
+                                         r"source 'synthtown'\), but the config's dataset "
+                                         r'LyftResplitDataset reads lyft info files'):
+        DATASETS.build(dict(type='LyftResplitDataset', ann_file=ithaca, pipeline=[],
+                            load_type='mv_image_based', test_mode=True))
+    lyft = osp.join(prepared_lyft[1], 'lyft_infos_test.pkl')
+    with pytest.raises(ValueError, match=r'holds lyft data .* Ithaca365Dataset reads '
+                                         r'ithaca365 info files'):
+        DATASETS.build(dict(type='Ithaca365Dataset', ann_file=lyft, pipeline=[],
+                            test_mode=True))
+
+
+def test_a_missing_image_is_told_apart_from_a_corrupt_one(prepared_lyft, synthtown_lyft,
+                                                          tmp_path):
+    import os
+    import subprocess
+    raw = tmp_path / 'data' / 'synthtown-lyft'
+    raw.parent.mkdir()
+    subprocess.run(['cp', '-al', synthtown_lyft[0], str(raw)], check=True)
+    os.symlink(prepared_lyft[1], tmp_path / 'data' / 'synthtown-lyft-resplit')
+    dataset = DATASETS.build(synthtown_dataset_cfg(str(tmp_path / 'data') + '/'))
+    victim = next(iter(dataset.get_data_info(0)['images'].values()))['img_path']
+    os.remove(victim)
+    with pytest.raises(ValueError, match=rf'image {victim} not found \(sample 0 of \S+lyft_'
+                                         r'infos_test\.pkl, an info file of lyft data.*'
+                                         r'check data_root / raw_prefix') as err:
+        dataset[0]
+    assert 'cannot be decoded' not in str(err.value)
+
+
+def test_a_traversal_count_above_the_infos_is_logged_with_their_maximum(prepared_lyft):
+    ann = osp.join(prepared_lyft[1], 'lyft_infos_test.pkl')
+    most = max(len(f['past_traversals']) for f in mmengine.load(ann)['data_list'])
+    seen, done = _mm_log()
+    try:
+        for n in (most, most + 4):
+            DATASETS.build(dict(type='LyftResplitDataset', ann_file=ann, test_mode=True,
+                                pipeline=[dict(type='LoadPastTraversals', num_traversals=n)]))
+    finally:
+        done()
+    over = [m for m in seen if 'is above the' in m]
+    assert len(over) == 1, seen
+    assert over[0].startswith(f'LoadPastTraversals num_traversals={most + 4} ')
+    assert f'the {most} past traversals the samples of {ann} hold at most' in over[0]
+
+
+def test_samples_without_traversals_are_counted_and_logged(prepared_lyft_past):
+    from asyncdepth_plugin.datasets.info_checks import traversal_summary
+    ann = osp.join(prepared_lyft_past[1], 'lyft_infos_test.pkl')
+    frames = mmengine.load(ann)['data_list']
+    none = sum(not f['past_traversals'] for f in frames)
+    assert 0 < none < len(frames)                   # the fixture has both kinds
+    seen, done = _mm_log()
+    try:
+        dataset = DATASETS.build(dict(type='LyftResplitDataset', ann_file=ann, pipeline=[],
+                                      test_mode=True))
+    finally:
+        done()
+    assert dataset.traversal_counts['samples'] == len(frames)
+    assert dataset.traversal_counts['without_traversals'] == none
+    assert [m for m in seen if m.startswith(f'{none} of {len(frames)} samples of {ann} have '
+                                            "no past traversal (history 'past'")], seen
+    assert traversal_summary(dataset, 'evaluated').startswith(
+        f'{none} of {len(frames)} samples evaluated had no past traversal')
