@@ -39,6 +39,9 @@ SHORTHANDS = {
     'num_traversals': 'past traversals at training (LoadPastTraversals; 0 = none, masked); '
                       'also at test time unless test_num_traversals is set',
     'test_num_traversals': 'past traversals at val / test time (the paper\'s N_max)',
+    'traversal_dropout': 'share of the training samples loaded without any traversal, the '
+                         'others with a random count from 1 to num_traversals (beyond the '
+                         'paper; 0: off, the paper\'s recipe)',
     'depth_pool': "pooling over traversals: 'mean' or 'max'",
     'depth_featurizer_type': "a key of depth_featurizers ('learned', 'downsample_average', "
                              "'compact', 'compact_stride2', 'compact_lite', "
@@ -67,6 +70,19 @@ def _require(found: list, knob: str, what: str, which: str) -> list:
         raise KeyError(f'shorthand {knob!r}: the {which} pipelines have no {what}; this '
                        'config has no AsyncDepth branch there')
     return found
+
+
+def as_share(value: Any, key: str) -> float:
+    """``value`` of the command-line key ``key`` as a share in [0, 1).
+
+    Raises:
+        ValueError: naming the key when ``value`` is not a number in [0, 1).
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+            not 0.0 <= float(value) < 1.0:
+        raise ValueError(f'--cfg-options {key}={value!r}: {key} must be a number in [0, 1) '
+                         '(a share of the samples)')
+    return float(value)
 
 
 def as_int(value: Any, key: str, minimum: Optional[int] = 0) -> int:
@@ -166,6 +182,11 @@ def _apply_traversals(cfg, v):
     if test_n is not None:
         for t in find_transforms(cfg, 'LoadPastTraversals', 'test'):
             t['num_traversals'] = test_n
+    if v.get('traversal_dropout') is not None:
+        share = as_share(v['traversal_dropout'], 'traversal_dropout')
+        for t in _require(find_transforms(cfg, 'LoadPastTraversals', 'train'),
+                          'traversal_dropout', 'LoadPastTraversals', 'train'):
+            t['traversal_dropout'] = share
     for knob, which in (('train_past_noise', 'train'), ('past_noise', 'test')):
         if v.get(knob) is None:
             continue

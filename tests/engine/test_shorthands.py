@@ -57,6 +57,19 @@ def test_num_traversals_train_and_test_including_zero():
     assert transforms(cfg, 'val_dataloader', 'LoadPastTraversals')[0].num_traversals == 0
 
 
+def test_traversal_dropout_reaches_the_training_loader_only():
+    cfg = load(ASYNCDEPTH, 'traversal_dropout=0.3')
+    assert [t.traversal_dropout for t in transforms(cfg, 'train_dataloader',
+                                                    'LoadPastTraversals')] == [0.3]
+    assert [t.traversal_dropout for t in transforms(cfg, 'test_dataloader',
+                                                    'LoadPastTraversals')] == [0.0]
+    for bad in ('1.0', '-0.1', 'lots', 'True'):
+        with pytest.raises(ValueError, match='traversal_dropout must be a number'):
+            load(ASYNCDEPTH, f'traversal_dropout={bad}')
+    with pytest.raises(KeyError, match='traversal_dropout'):    # no branch to act on
+        load(BASELINE, 'traversal_dropout=0.3')
+
+
 def test_data_root_and_info_files_reach_datasets_and_evaluators(prepared_lyft, tmp_path):
     raw, out, _ = prepared_lyft
     # another layout than the configs': DATA/world/v1.01-train and DATA/prepared/*.pkl
@@ -245,6 +258,8 @@ EQUIVALENT = {
     'test_num_traversals=1': lambda o, at: o.update(
         {f'{p}.num_traversals': 1 for loader in LOADERS[1:]
          for p in at(loader, 'LoadPastTraversals')}),
+    'traversal_dropout=0.25': lambda o, at: o.update(
+        {f'{p}.traversal_dropout': 0.25 for p in at('train_dataloader', 'LoadPastTraversals')}),
     'past_noise.sigma_t=0.2': lambda o, at: o.update(
         {f'{p}.{k}': v for loader in LOADERS[1:] for p in at(loader, 'PastTraversalNoise')
          for k, v in dict(sigma_t=0.2).items()}),
