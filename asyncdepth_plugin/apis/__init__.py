@@ -1,8 +1,9 @@
-"""Inference on new drives: :class:`AsyncDepthInferencer` (mmdet3d's inferencer
-conventions) with past LiDAR from a traversal map, and :func:`run_drive`, a held-out
+"""Inference on new drives: :class:`AsyncDepthInferencer` (an mmdet3d
+``Base3DInferencer``, in mmdet3d's ``INFERENCERS`` as ``'asyncdepth-det3d'``) with past
+LiDAR from a traversal map, and :func:`run_drive`, a held-out
 drive frame by frame (predictions, latency and a video; ``tools/infer.py``)."""
-from .drive import drive_frames, run_drive, summarise_latency
-from .inferencer import AsyncDepthInferencer, frame_input
+from .drive import check_out_dir, drive_frames, drive_outputs, run_drive, summarise_latency
+from .inferencer import AsyncDepthInferencer, check_frame, frame_input
 
-__all__ = ['AsyncDepthInferencer', 'frame_input', 'run_drive', 'drive_frames',
-           'summarise_latency']
+__all__ = ['AsyncDepthInferencer', 'frame_input', 'check_frame', 'run_drive', 'drive_frames',
+           'drive_outputs', 'check_out_dir', 'summarise_latency']

@@ -281,6 +281,39 @@ class TraversalMap:
     def num_frames(self) -> int:
         return sum(d['frames'] for d in self.manifest['drives'].values())
 
+    def extent(self) -> Optional[Tuple[float, float, float, float]]:
+        """(x_min, y_min, x_max, y_max) in metres of the tiles that hold mapped
+        keyframes (global frame; tile granularity), None for an empty map."""
+        keys = [tuple(int(v) for v in name.split('_')) for name in self.manifest['tiles']]
+        if not keys:
+            return None
+        k = np.asarray(keys, np.float64)
+        lo, hi = k.min(0) * self.tile_size, (k.max(0) + 1) * self.tile_size
+        return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
+
+    def time_span(self) -> Optional[Tuple[float, float]]:
+        """(first, last) keyframe time (s) over the mapped drives, None for an empty map."""
+        drives = self.manifest['drives'].values()
+        if not drives:
+            return None
+        return (float(min(d['t_min'] for d in drives)),
+                float(max(d['t_max'] for d in drives)))
+
+    def coverage(self, xy: np.ndarray, timestamps: np.ndarray) -> Dict[str, np.ndarray]:
+        """Which of a drive's F frames the map can answer at all, from its extent and
+        time span only (no tile is read): ``inside`` (F,) bool, the position within
+        ``max_dist`` of the extent; ``after`` (F,) bool, the time after the first mapped
+        keyframe (a query answers from frames recorded before its time)."""
+        xy = np.asarray(xy, np.float64).reshape(-1, 2)
+        ts = np.asarray(timestamps, np.float64).reshape(-1)
+        ext, span = self.extent(), self.time_span()
+        if ext is None or span is None:
+            return dict(inside=np.zeros(len(xy), bool), after=np.zeros(len(ts), bool))
+        r = float(self.rules['max_dist'])
+        inside = (xy[:, 0] >= ext[0] - r) & (xy[:, 0] <= ext[2] + r) & \
+            (xy[:, 1] >= ext[1] - r) & (xy[:, 1] <= ext[3] + r)
+        return dict(inside=inside, after=ts > span[0])
+
     def _log_once(self, reason):
         if reason not in self._logged:
             self._logged.add(reason)
