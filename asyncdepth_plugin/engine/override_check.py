@@ -10,7 +10,8 @@ run would silently be the one on disk. The plugin's tools expand such a key (a s
 :class:`OverrideCheckHook` is in every plugin config (``configs/_base_/default_runtime.py``,
 ``default_hooks.override_check``). Before the run it compares each shorthand that is a
 top-level variable of the run's config with the config file as written: where the value
-was changed and the components derived from it were not, the run stops before its first
+was changed (or the key added: a shorthand that is no variable of the file, which nothing
+would read) and the components it stands for were not, the run stops before its first
 iteration, naming the key, the full paths it stands for and the plugin's tools.
 """
 import os.path as osp
@@ -27,13 +28,15 @@ __all__ = ['OverrideCheckHook', 'dropped_overrides', 'format_dropped']
 
 
 def _changed_variables(cfg: Config) -> Dict[str, object]:
-    """The shorthand keys at the top of ``cfg`` whose value differs from its file's."""
+    """The shorthand keys at the top of ``cfg`` whose value differs from its file's, or
+    that its file does not have at all (an override added them: ``test_num_traversals``,
+    ``depth_pool``, ...; nothing reads such a key)."""
     filename = getattr(cfg, 'filename', None)
     if not filename or not osp.isfile(filename):
         return {}
     written = Config.fromfile(filename)
     return {k: cfg[k] for k in SHORTHANDS
-            if k in cfg and k in written and plain(cfg[k]) != plain(written[k])}
+            if k in cfg and (k not in written or plain(cfg[k]) != plain(written[k]))}
 
 
 def dropped_overrides(cfg: Config) -> List[Tuple[str, object, Dict[str, object]]]:

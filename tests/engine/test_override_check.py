@@ -38,6 +38,22 @@ def test_a_variable_changed_alone_is_named_with_its_full_paths():
         assert [k for k, _, _ in dropped_overrides(_merged(ASYNCDEPTH, {key: value}))] == [key]
 
 
+def test_a_shorthand_that_is_no_variable_of_the_file_is_named_too():
+    """mmdet3d's train.py adds such a key at the top, where nothing reads it."""
+    for key, value, field in (('test_num_traversals', 0, 'num_traversals'),
+                              ('traversal_dropout', 0.3, 'traversal_dropout'),
+                              ('depth_pool', 'max', 'pool')):
+        cfg = _merged(ASYNCDEPTH, {key: value})
+        assert key not in Config.fromfile(ASYNCDEPTH)
+        dropped = dropped_overrides(cfg)
+        assert [k for k, _, _ in dropped] == [key], key
+        assert all(p.endswith('.' + field) for p in dropped[0][2]), dropped
+        # the plugin's tools expand it: nothing dropped
+        assert dropped_overrides(load_config(ASYNCDEPTH, {key: value})) == []
+    # the same value the config already has: nothing to refuse
+    assert dropped_overrides(_merged(ASYNCDEPTH, {'depth_pool': 'mean'})) == []
+
+
 def test_expanded_full_path_and_unchanged_overrides_pass():
     assert dropped_overrides(Config.fromfile(ASYNCDEPTH)) == []
     assert dropped_overrides(load_config(ASYNCDEPTH, {'num_traversals': 1, 'max_iters': 8,
