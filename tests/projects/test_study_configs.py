@@ -42,7 +42,11 @@ RUNS = {
     f'lss/lss_{LSS_ITHACA.replace("-3000it", "-2000it")}':
         (f'lss/lss_{LSS_ITHACA}', dict(max_iters=2000)),
     f'asyncdepth/lss-asyncdepth_{LSS_ITHACA.replace("-3000it", "-2000it")}':
-        (f'asyncdepth/lss-asyncdepth_{LSS_ITHACA}', dict(max_iters=2000, **COMPACT)),
+        (f'asyncdepth/lss-asyncdepth_{LSS_ITHACA}', dict(
+            max_iters=2000, **COMPACT,
+            # run before the library's configs filtered the past points to the range
+            **{f'{loader}.dataset.pipeline.{i}.point_range': None for loader, i in (
+                ('train_dataloader', 8), ('val_dataloader', 4), ('test_dataloader', 4))})),
 }
 _LY = dict(TWO, **CTR, **COMPACT)
 _IT = dict(TWO, **CTR, **KEEP12, max_iters=6000, **COMPACT)
@@ -54,7 +58,9 @@ for tag, extra in {'': {}, '-nearest': dict(past_depth_reduce='nearest'),
                    '-downavg': dict(depth_featurizer_type='downsample_average'),
                    '-lite-s2d': dict(depth_featurizer_type='compact_lite_s2d'),
                    '-lite': dict(depth_featurizer_type='compact_lite'),
-                   '-stride2': dict(depth_featurizer_type='compact_stride2')}.items():
+                   '-stride2': dict(depth_featurizer_type='compact_stride2'),
+                   '-tdrop15': dict(traversal_dropout=0.15),
+                   '-tdrop30': dict(traversal_dropout=0.3)}.items():
     opts = dict(_LY, **extra)
     if extra.get('depth_featurizer_type') == 'downsample_average':
         opts.pop('depth_channels')                  # Down.+Avg. has no neck to set
