@@ -1,5 +1,5 @@
 """tools/infer.py (:func:`~asyncdepth_plugin.apis.run_drive`) on a held-out SynthTown
-drive: predictions (one JSON), a video, the latency per stage."""
+drive: predictions (one JSON per drive), a video, the latency per stage."""
 import json
 import os
 import os.path as osp
@@ -41,18 +41,19 @@ def test_infer_writes_predictions_video_and_latency(prepared_lyft_past, lyft_map
     proc = subprocess.run(
         [sys.executable, 'tools/infer.py', AD, ad, '--map', lyft_map, '--drive', scene,
          '--out', str(dest), '--baseline', BASE, base, '--max-frames', '2', '--device',
-         'cpu', '--still', str(dest / 'still.png'), '--cfg-options',
+         'cpu', '--still', str(dest / 'still.png'), '--score-thr', '0', '--cfg-options',
          f'data_root={data_root}'] + FAST,
         cwd=REPO, capture_output=True, text=True, timeout=900,
         env=dict(os.environ, PYTHONPATH=REPO))
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert 'query' in proc.stdout and 'render' in proc.stdout and 'model' in proc.stdout
     assert 'drive ' + scene in proc.stderr                 # the progress bar
-    preds = json.load(open(dest / 'predictions.json'))
+    preds = json.load(open(dest / f'{scene}.predictions.json'))
     assert preds['scene'] == scene and len(preds['frames']) == 2
     f0 = preds['frames'][0]
     assert len(f0['bboxes_3d_lidar']) == len(f0['scores_3d']) == len(f0['cams']) > 0
     assert f0['baseline'] is not None and f0['baseline']['traversals'] == []
+    assert f0['num_traversals'] == len(f0['traversals'])
     video = dest / f'{scene}.mp4'
     assert video.stat().st_size > 1000
     assert not [p for p in os.listdir(dest) if p.startswith('.')]     # no temp left
