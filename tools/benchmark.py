@@ -1,8 +1,9 @@
 """Print the project's benchmarks (ratios against references measured in the same run).
 
     python tools/benchmark.py [--repeats 5]
-        [--only render|featurizer|pipeline|bev_pool|lss|map]
+        [--only render|featurizer|pipeline|paper_pipeline|bev_pool|lss|map]
         [--paper-hw 384 800] [--paper-repeats 2] [--data-root DATA]
+        [--paper-samples 10] [--step-ms MS [MS ...]]
 
 Figures are for one CPU thread; docs/benchmarks.md records a run. The pipeline benchmark
 needs a prepared SynthTown world (``--data-root``: the folder holding synthtown-lyft/
@@ -19,9 +20,11 @@ from asyncdepth_plugin.benchmarks import (  # noqa: E402
     bench_featurizer,
     bench_lss,
     bench_map,
+    bench_paper_pipeline,
     bench_pipeline,
     bench_render,
     bench_render_chunks,
+    paper_pipeline_report,
 )
 
 CONFIGS = osp.join(osp.dirname(osp.abspath(__file__)), '..', 'configs', 'asyncdepth')
@@ -143,11 +146,17 @@ def print_pipeline(data_root, num_samples):
           f"(cache off: {100 * p['batch_size'] * p['uncached_ms'] / p['step_ms']:.0f} %)")
 
 
+def print_paper_pipeline(samples, step_ms):
+    results = bench_paper_pipeline({'lss': LSS_PAPER, 'fcos3d': PAPER}, samples=samples)
+    for line in paper_pipeline_report(results, step_ms):
+        print(line)
+
+
 if __name__ == '__main__':
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--repeats', type=int, default=5)
-    parser.add_argument('--only', choices=('render', 'featurizer', 'pipeline', 'bev_pool',
-                                           'lss', 'map'))
+    parser.add_argument('--only', choices=('render', 'featurizer', 'pipeline',
+                                           'paper_pipeline', 'bev_pool', 'lss', 'map'))
     parser.add_argument('--data-root', help='prepared SynthTown world (pipeline benchmark)')
     parser.add_argument('--samples', type=int, default=120, help='pipeline benchmark')
     parser.add_argument('--map-drives', type=int, default=60, help='map benchmark')
@@ -156,6 +165,11 @@ if __name__ == '__main__':
     parser.add_argument('--paper-hw', type=int, nargs=2, default=(384, 800),
                         help='input of the paper-sized (R101-DCN) featurizer run')
     parser.add_argument('--paper-repeats', type=int, default=2)
+    parser.add_argument('--paper-samples', type=int, default=10,
+                        help='paper_pipeline: timed samples per worker variant')
+    parser.add_argument('--step-ms', type=float, nargs='+',
+                        help='paper_pipeline: training step times (ms) to size the workers '
+                             'for (default: estimated from the paper\'s 70.78 ms inference)')
     a = parser.parse_args()
     if a.only == 'pipeline' and not a.data_root:
         parser.error('--only pipeline needs --data-root')
@@ -185,5 +199,7 @@ if __name__ == '__main__':
                   a.paper_repeats)
     if a.only in (None, 'map'):
         print_map(a.data_root, a.map_drives, a.map_frames)
+    if a.only in (None, 'paper_pipeline'):
+        print_paper_pipeline(a.paper_samples, a.step_ms)
     if a.only in (None, 'pipeline') and a.data_root:
         print_pipeline(a.data_root, a.samples)

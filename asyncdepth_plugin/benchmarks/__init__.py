@@ -16,6 +16,9 @@ process. Not imported by ``import asyncdepth_plugin``.
   points per second, at the SynthTown and the paper sizes; the outputs are compared.
 - ``lss``: Lift-Splat forward latency and peak memory with and without the AsyncDepth
   branch (six ring cameras), each variant in a fresh process.
+- ``paper_pipeline``: time and memory per sample of the paper configs' complete training
+  pipelines (Lift-Splat and FCOS3D, Lyft-sized synthetic sample) per data-loader worker,
+  and the workers per GPU that the training step implies.
 - ``map``: the traversal map (``datasets/traversals/map.py``) on synthesised drives
   (parallel roads, drives on different days, a spinning-LiDAR-like cloud per keyframe):
   build and append throughput, query latency p50 / p95 (frame selection alone, and with
@@ -25,9 +28,11 @@ process. Not imported by ``import asyncdepth_plugin``.
 from .map import bench_map
 from .models import bench_featurizer, bench_lss
 from .ops import bench_bev_pool, bench_render, bench_render_chunks
+from .paper_pipeline import bench_paper_pipeline, paper_pipeline_report
 from .pipeline import bench_pipeline
 from .samples import lyft_sized_sample, ring_camera_calibration, ring_cameras, synthetic_drives
 
 __all__ = ['bench_render', 'bench_render_chunks', 'bench_bev_pool', 'bench_featurizer',
-           'bench_lss', 'bench_pipeline', 'bench_map', 'lyft_sized_sample', 'ring_cameras',
+           'bench_lss', 'bench_pipeline', 'bench_paper_pipeline', 'paper_pipeline_report',
+           'bench_map', 'lyft_sized_sample', 'ring_cameras',
            'ring_camera_calibration', 'synthetic_drives']
