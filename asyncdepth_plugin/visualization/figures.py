@@ -7,7 +7,9 @@
   z forward), side by side.
 
 Frames: boxes are ``CameraInstance3DBoxes`` of the drawn camera (mmdet3d: x right, y down,
-z forward, bottom centre); pixels are those of the final network input.
+z forward, bottom centre); pixels are those of the final network input. The panels (boxes
+in the image and in bird's-eye view, depth points) are drawn by the plugin's visualizer
+(:class:`~.visualizer.AsyncDepthLocalVisualizer`); this module lays them out as figures.
 """
 import copy
 import os.path as osp
@@ -16,19 +18,29 @@ from typing import Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 import torch
 from mmdet3d.registry import DATASETS
-from mmdet3d.structures import CameraInstance3DBoxes, points_cam2img
+from mmdet3d.structures import CameraInstance3DBoxes
 from mmengine.config import Config
 from mmengine.dataset import BaseDataset, pseudo_collate
 
 from ..utils import atomic_write
+from .visualizer import AsyncDepthLocalVisualizer
 
 __all__ = ['draw_depth_overlay', 'draw_detections', 'draw_sample_figures', 'prepare_sample',
            'build_test_dataset']
 
-_EDGES = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5),
-          (2, 6), (3, 7)]
-_FOOTPRINT = [0, 1, 5, 4]          # corners at y0 (mmdet3d's corner order), around the box
-_COLORS = ['tab:orange', 'tab:blue', 'tab:purple', 'tab:red']
+_COLORS = [(255, 127, 14), (31, 119, 180), (148, 103, 189), (214, 39, 40)]   # RGB, tab:
+_GT = (50, 205, 50)
+_VIS = 'asyncdepth_figures'
+
+
+def _visualizer(max_depth: float = 60.0, bev_range: float = 60.0
+                ) -> AsyncDepthLocalVisualizer:
+    if AsyncDepthLocalVisualizer.check_instance_created(_VIS):
+        vis = AsyncDepthLocalVisualizer.get_instance(_VIS)
+    else:
+        vis = AsyncDepthLocalVisualizer.get_instance(_VIS, min_height=1)
+    vis.max_depth, vis.bev_range = float(max_depth), float(bev_range)
+    return vis
 
 
 def _plt():
@@ -72,20 +84,19 @@ def draw_depth_overlay(img: np.ndarray, depth: np.ndarray, mask: np.ndarray, pat
         ax.axis('off')
     axes[0, 0].imshow(img)
     axes[0, 0].set_title('camera image', fontsize=9)
-    sc = None
+    vis = _visualizer(max_depth)
     for k, t in enumerate(real or [None]):
         ax = axes.ravel()[k + 1]
-        ax.imshow((img * 0.45).astype(np.uint8))
         if t is None:
+            ax.imshow((img * 0.45).astype(np.uint8))
             ax.set_title('no past traversal', fontsize=9)
             continue
         d = depth[t, :h, :w]
-        v, u = np.nonzero(d > 0)
-        sc = ax.scatter(u, v, c=d[v, u], s=1.5, cmap='turbo', vmin=0, vmax=max_depth,
-                        marker='s', linewidths=0)
-        ax.set_title(f'traversal {t + 1}: {len(u)} px', fontsize=9)
-    if sc is not None:
-        fig.colorbar(sc, ax=axes.ravel().tolist(), shrink=0.7, label='depth (m)')
+        ax.imshow(vis.draw_past_depth_panel(img, depth=d))
+        ax.set_title(f'traversal {t + 1}: {int((d > 0).sum())} px', fontsize=9)
+    if real:
+        sm = plt.cm.ScalarMappable(cmap='jet', norm=plt.Normalize(0, max_depth))
+        fig.colorbar(sm, ax=axes.ravel().tolist(), shrink=0.7, label='depth (m)')
     if title:
         fig.suptitle(title, fontsize=10)
     return _save(fig, path)
@@ -95,28 +106,6 @@ def _as_boxes(boxes) -> CameraInstance3DBoxes:
     if isinstance(boxes, CameraInstance3DBoxes):
         return boxes
     return CameraInstance3DBoxes(torch.as_tensor(np.asarray(boxes, np.float32).reshape(-1, 7)))
-
-
-def _draw_image_boxes(ax, boxes, cam2img, hw, color, lw):
-    if len(boxes) == 0:
-        return
-    corners = boxes.corners.numpy()                              # (N, 8, 3) camera frame
-    for c in corners:
-        if np.any(c[:, 2] < 0.5):
-            continue
-        uv = points_cam2img(torch.as_tensor(c, dtype=torch.float64),
-                            torch.as_tensor(cam2img, dtype=torch.float64)).numpy()
-        for i, j in _EDGES:
-            ax.plot(uv[[i, j], 0], uv[[i, j], 1], color=color, lw=lw)
-    ax.set_xlim(0, hw[1])
-    ax.set_ylim(hw[0], 0)
-
-
-def _draw_bev_boxes(ax, boxes, color, lw, label=None):
-    for k, c in enumerate(boxes.corners.numpy()):
-        fp = c[_FOOTPRINT][:, [0, 2]]
-        fp = np.vstack([fp, fp[:1]])
-        ax.plot(fp[:, 0], fp[:, 1], color=color, lw=lw, label=label if k == 0 else None)
 
 
 def draw_detections(img: np.ndarray, cam2img: np.ndarray,
@@ -145,20 +134,22 @@ def draw_detections(img: np.ndarray, cam2img: np.ndarray,
     n = max(len(preds), 1)
     fig, axes = plt.subplots(2, n, figsize=(4.2 * n, 7.6), squeeze=False,
                              gridspec_kw=dict(height_ratios=[h / w * 4.2, 4.2]))
+    vis = _visualizer(bev_range=bev_extent[1])
+    half = bev_extent[1] / 2
     for col, (name, (boxes, scores)) in enumerate(preds.items()):
         keep = np.asarray(scores) >= score_thr
         pb = _as_boxes(boxes)[torch.as_tensor(keep)]
         color = _COLORS[col % len(_COLORS)]
+        layers = [(gt, _GT), (pb, color)]
         ax = axes[0, col]
-        ax.imshow(img)
+        ax.imshow(vis.draw_image_panel(img, cam2img, layers))
         ax.axis('off')
-        _draw_image_boxes(ax, gt, cam2img, (h, w), 'lime', 1.0)
-        _draw_image_boxes(ax, pb, cam2img, (h, w), color, 1.0)
         ax.set_title(f'{name}: {int(keep.sum())} boxes (score >= {score_thr:g})', fontsize=9)
         ax = axes[1, col]
-        _draw_bev_boxes(ax, gt, 'green', 1.2, 'ground truth')
-        _draw_bev_boxes(ax, pb, color, 1.2, name)
-        ax.plot([0], [0], marker='^', color='k', ms=6)
+        # the visualizer's BEV: x right, z forward up, the ego at the bottom centre
+        ax.imshow(vis.draw_bev_panel(400, layers), extent=(-half, half, 0, bev_extent[1]))
+        ax.plot([], [], color=np.array(_GT) / 255, label='ground truth')
+        ax.plot([], [], color=np.array(color) / 255, label=name)
         for r in (30, 50):
             ax.add_patch(plt.Circle((0, 0), r, fill=False, ls=':', color='grey', lw=0.7))
         ax.set(xlim=(-bev_extent[0], bev_extent[0]), ylim=(0, bev_extent[1]),

@@ -137,6 +137,9 @@ class AsyncDepthLocalVisualizer(Det3DLocalVisualizer):
                 self.draw_points_on_image(pts, m,
                                           sizes=max(1, scale * scale),
                                           max_depth=self.max_depth)
+                # colours on the absolute scale 0..max_depth (matplotlib would stretch
+                # the colour map over the drawn points' own range)
+                self.ax_save.collections[-1].set_clim(0.0, 1.0)
         if caption:
             self.draw_texts(caption, np.array([3, 3]), font_sizes=9, colors='white',
                             vertical_alignments='top')
@@ -160,6 +163,9 @@ class AsyncDepthLocalVisualizer(Det3DLocalVisualizer):
             if len(boxes):
                 colors = color if isinstance(color, list) else [color] * len(boxes)
                 self.draw_bev_bboxes(boxes, scale=scale, edge_colors=colors)
+        # the canvas is the BEV image itself (the guide lines would widen the limits)
+        self.ax_save.set_xlim(0, size)
+        self.ax_save.set_ylim(0, size)
         return self.get_image()
 
     def draw_panels(self, img: np.ndarray, cam2img: np.ndarray, layers: Sequence[BoxLayer],
