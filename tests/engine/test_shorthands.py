@@ -176,6 +176,7 @@ def test_noise_and_sync_depth():
 
 
 def test_classes_reach_datasets_and_head(lyft_data_root):
+    init_default_scope('mmdet3d')               # the dataset's pipeline is built below
     cfg = load(BASELINE, f'data_root={lyft_data_root}', 'classes=[car,pedestrian]')
     assert MODELS.build(cfg.model).bbox_head.num_classes == 2
     train = DATASETS.build(cfg.train_dataloader.dataset)
