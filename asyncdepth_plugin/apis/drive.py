@@ -4,8 +4,9 @@ drive), the latency per stage, and a video you can watch (drawn by
 
 Outputs are named after the drive (``OUT/<drive>.predictions.json``, ``OUT/<drive>.mp4``),
 so several drives share a folder; ``--out`` is checked before any work
-(:func:`check_out_dir`): a file, a folder that cannot be written, or a folder that holds
-this drive's outputs of an earlier run (unless ``overwrite``) is refused. Before the
+(:func:`check_out_dir`): a file, a folder that cannot be written, or (``tools/infer.py``
+without ``--overwrite``) a folder that holds this drive's outputs of an earlier run is
+refused. Before the
 first frame the drive is compared with the map's extent and time span
 (:meth:`~.inferencer.AsyncDepthInferencer.check_drive`); frames that got no traversal are
 counted and warned about at the end.
@@ -100,7 +101,7 @@ def run_drive(config: Union[str, Config], checkpoint: str, map_dir: Optional[str
               out_dir: str, baseline: Optional[Sequence] = None, camera: Optional[str] = None,
               max_frames: Optional[int] = None, fps: float = 5.0, progress: bool = True,
               device: Optional[str] = None, still: Optional[str] = None,
-              score_thr: float = 0.3, max_boxes: int = 30, overwrite: bool = False) -> dict:
+              score_thr: float = 0.3, max_boxes: int = 30, overwrite: bool = True) -> dict:
     """Run a drive of the config's test info file frame by frame and write
     ``out_dir/<scene>.predictions.json`` and ``out_dir/<scene>.mp4`` (or ``.gif``).
 
@@ -116,7 +117,9 @@ def run_drive(config: Union[str, Config], checkpoint: str, map_dir: Optional[str
         still (str, optional): Also save the middle frame as a PNG at this path.
         score_thr (float): Boxes from this score up, in the video and in the JSON.
         max_boxes (int): At most this many drawn per model, best first.
-        overwrite (bool): Replace this drive's outputs of an earlier run in ``out_dir``.
+        overwrite (bool): Replace this drive's outputs of an earlier run in ``out_dir``
+            (the default, as a re-run of a study replaces them); False refuses them, as
+            ``tools/infer.py`` does without ``--overwrite``.
 
     Returns:
         dict: ``video``, ``predictions`` (paths), ``frames``, ``frames_without_traversals``,

@@ -174,7 +174,7 @@ class AsyncDepthInferencer(Base3DInferencer):
         if missing or unexpected or shapes:
             raise CheckpointMismatchError(
                 f'checkpoint {weights} is not a checkpoint of this model '
-                f'({type(model).__name__} of {cfg.filename}): '
+                f'({type(model).__name__} of {cfg.filename or "the config"}): '
                 f'{describe_mismatch(missing, unexpected, shapes)}. Is it the checkpoint of '
                 'the other config (baseline vs AsyncDepth)?')
         state = {k[len('module.'):] if k.startswith('module.') else k: v
