@@ -109,6 +109,13 @@ def check_frame(frame: dict) -> None:
 class AsyncDepthInferencer(Base3DInferencer):
     """Detections for camera frames, past LiDAR from a traversal map.
 
+    Built directly, or by name from the registry once ``asyncdepth_plugin.apis`` is
+    imported: ``INFERENCERS.build(dict(type='asyncdepth-det3d',
+    _scope_='asyncdepth_plugin', model=..., weights=..., map_dir=...))`` (mmdet3d 1.4's own
+    ``INFERENCERS`` first imports ``mmdet3d.api.inferencers``, a module that does not
+    exist, so a lookup in the mmdet3d scope fails before it reaches any entry; the
+    plugin's scope finds mmdet3d's entries).
+
     Args:
         model (str or Config): Config path or config (what
             :func:`~asyncdepth_plugin.engine.load_config` returns).
