@@ -15,8 +15,6 @@ allow_partial_checkpoint = False
 # mmdet3d's visualizer with the past-depth panel (image with boxes | past depth | BEV), for
 # --show / --show-dir of tools/test.py; PastDepthVisualizationHook (above) hands each
 # sample's past depth maps to it (asyncdepth_plugin/visualization/)
-custom_imports = dict(imports=['asyncdepth_plugin', 'asyncdepth_plugin.visualization'],
-                      allow_failed_imports=False)
 vis_backends = [dict(type='LocalVisBackend')]
 visualizer = dict(type='AsyncDepthLocalVisualizer', vis_backends=vis_backends,
                   name='visualizer')

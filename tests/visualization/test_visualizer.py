@@ -46,4 +46,8 @@ def test_the_configs_use_it():
                                'fpn_head-gn_1xb4-3000it_synthtown-lyft-mono3d.py'))
     assert cfg.visualizer.type == 'AsyncDepthLocalVisualizer'
     assert cfg.default_hooks.visualization_past_depth.type == 'PastDepthVisualizationHook'
-    assert 'asyncdepth_plugin.visualization' in cfg.custom_imports.imports
+    # the package import registers the visualizer and its hook
+    assert cfg.custom_imports.imports == ['asyncdepth_plugin']
+    from mmdet3d.registry import HOOKS, VISUALIZERS
+    assert VISUALIZERS.get('AsyncDepthLocalVisualizer') is not None
+    assert HOOKS.get('PastDepthVisualizationHook') is not None
