@@ -8,7 +8,7 @@
 3. evaluates both on the held-out region with the paper's metric, prints them side by
    side, and draws Figure 1 / S1 for a few test samples;
 4. maps the test region's drives (a traversal map) and writes a video of one test drive
-   (``WORK/drive/<scene>.mp4`` and ``predictions.json``, as tools/infer.py does): the
+   (``WORK/drive/<scene>.mp4`` and ``<scene>.predictions.json``, as tools/infer.py does): the
    AsyncDepth model's boxes beside the baseline's, the past depth, the BEV.
 
 Every stage is resumable: run it again after a kill and it continues.
