@@ -1,6 +1,7 @@
 """A run killed at iteration k and resumed replays the uninterrupted run: the same samples
 (a sample without boxes replaced by the same other one), the same random augmentation
-(flip, traversal choice, pose noise) and the same losses, to the last digit on CPU."""
+(flip, traversal choice and count under traversal dropout, pose noise) and the same
+losses, to the last digit on CPU."""
 import os.path as osp
 
 import torch
@@ -47,7 +48,8 @@ class _RecordBatches(Hook):
 def _train(work_dir, data_root, stop_at=None, resume=False):
     cfg = load_config(CONFIG, dict(
         data_root=data_root, max_iters=5,
-        train_past_noise=dict(sigma_t=0.5, sigma_r=2.0, seed=None)))   # pose noise on too
+        train_past_noise=dict(sigma_t=0.5, sigma_r=2.0, seed=None),    # pose noise on too
+        traversal_dropout=0.4))               # and the random traversal counts
     for name in ('val_dataloader', 'test_dataloader', 'val_evaluator', 'test_evaluator',
                  'val_cfg', 'test_cfg'):
         cfg[name] = None
