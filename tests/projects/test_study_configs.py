@@ -21,6 +21,12 @@ CTR = {'model.bbox_head.centerness_branch': (32, )}
 KEEP12 = {'default_hooks.checkpoint.max_keep_ckpts': 12}
 COMPACT = dict(depth_featurizer_type='compact', depth_channels=32)
 
+# the Lift-Splat runs were measured before the library took the authors' pixel
+# conventions and NMS per class
+LSS_MEASURED = {'model.view_transform.pixel_positions': 'centres',
+                'model.view_transform.depth_target_raw_bounds': False,
+                'model.test_cfg.class_nms': None}
+
 # study config -> (library config, the options of the report's command)
 RUNS = {
     f'fcos3d/fcos3d_{FB}_1xb4-1600it_synthtown-lyft-2cls-mono3d.py':
@@ -40,10 +46,10 @@ RUNS = {
         (f'fcos3d/fcos3d_{FCOS_ITHACA}',
          dict(TWO, **CTR, **KEEP12, max_iters=6000, min_train_lidar_pts=1)),
     f'lss/lss_{LSS_ITHACA.replace("-3000it", "-2000it")}':
-        (f'lss/lss_{LSS_ITHACA}', dict(max_iters=2000)),
+        (f'lss/lss_{LSS_ITHACA}', dict(max_iters=2000, **LSS_MEASURED)),
     f'asyncdepth/lss-asyncdepth_{LSS_ITHACA.replace("-3000it", "-2000it")}':
         (f'asyncdepth/lss-asyncdepth_{LSS_ITHACA}', dict(
-            max_iters=2000, **COMPACT,
+            max_iters=2000, **COMPACT, **LSS_MEASURED,
             # run before the library's configs filtered the past points to the range
             **{f'{loader}.dataset.pipeline.{i}.point_range': None for loader, i in (
                 ('train_dataloader', 8), ('val_dataloader', 4), ('test_dataloader', 4))})),
