@@ -46,10 +46,13 @@ RUNS = {
         (f'fcos3d/fcos3d_{FCOS_ITHACA}',
          dict(TWO, **CTR, **KEEP12, max_iters=6000, min_train_lidar_pts=1)),
     f'lss/lss_{LSS_ITHACA.replace("-3000it", "-2000it")}':
-        (f'lss/lss_{LSS_ITHACA}', dict(max_iters=2000, **LSS_MEASURED)),
+        (f'lss/lss_{LSS_ITHACA}', dict(
+            max_iters=2000, **LSS_MEASURED,
+            **{'train_dataloader.dataset.pipeline.3.rotate_first': False})),
     f'asyncdepth/lss-asyncdepth_{LSS_ITHACA.replace("-3000it", "-2000it")}':
         (f'asyncdepth/lss-asyncdepth_{LSS_ITHACA}', dict(
             max_iters=2000, **COMPACT, **LSS_MEASURED,
+            **{'train_dataloader.dataset.pipeline.5.rotate_first': False},
             # run before the library's configs filtered the past points to the range
             **{f'{loader}.dataset.pipeline.{i}.point_range': None for loader, i in (
                 ('train_dataloader', 8), ('val_dataloader', 4), ('test_dataloader', 4))})),

@@ -10,3 +10,6 @@ param_scheduler = [_base_.param_scheduler[0],
 # class: pixel centres, every projected point supervised, rotated NMS for every class
 model = dict(view_transform=dict(pixel_positions='centres', depth_target_raw_bounds=False),
              test_cfg=dict(class_nms=None))
+# and the image rotated after the resize and crop (not the raw image about its centre)
+aug_train = [dict(_base_.aug_train[0], rotate_first=False)] + _base_.aug_train[1:]
+train_dataloader = dict(dataset=dict(pipeline=_base_.load_train + aug_train + _base_.pack_train))
