@@ -25,8 +25,9 @@ def main(argv=None):
     parser.add_argument('--root', required=True, help='raw dataset root')
     parser.add_argument('--out', required=True, help='where infos and the store go')
     parser.add_argument('--offsets', type=float, nargs='+',
-                        help='along-road offsets in m (Lyft: 0 -20 20; Ithaca365: 0 10 20; '
-                        'the authors\' Ithaca365 configs: 0 20 40)')
+                        help='along-road offsets in m (Lyft: 0 -20 20; Ithaca365: 0 20 40, '
+                        'the authors\' configs; SynthTown\'s Ithaca365 layout: 0 10 20, the '
+                        'paper\'s text)')
     parser.add_argument('--split', choices=['geographic', 'date', 'none'],
                         help="Lyft: 'geographic' (default, the re-split); Ithaca365: 'date' "
                         "(default); 'none': one info file (*_infos_all.pkl) with every frame")
@@ -42,7 +43,9 @@ def main(argv=None):
                         help='Lyft: keep the scenes of the 1920-wide-camera cars')
     parser.add_argument('--test-dates', nargs='+', help='Ithaca365: test scene dates')
     parser.add_argument('--train-dates', nargs='+', help='Ithaca365: train scene dates')
-    parser.add_argument('--ignored-history-dates', nargs='+', default=[])
+    parser.add_argument('--ignored-history-dates', nargs='*', default=None,
+                        help='Ithaca365 dates never used as history (default: the devkit\'s '
+                        'five low-reflectance dates; give none to use every date)')
     parser.add_argument('--history', choices=['any', 'past'], default='any',
                         help="'any' (the paper's protocol): a traversal may be a drive "
                         "recorded after the sample; 'past': only frames recorded before it")

@@ -34,8 +34,8 @@ __all__ = ['lyft_drives', 'ithaca365_drives', 'build_map', 'build_lyft_map',
 
 # the index's selection rules per dataset (tools/create_data.py's defaults)
 MAP_RULES = {'lyft': dict(offsets=(0.0, -20.0, 20.0), rank_by='distance', max_candidates=None),
-             'ithaca365': dict(offsets=(0.0, 10.0, 20.0), rank_by='hgt_stdev',
-                               max_candidates=20)}
+             'ithaca365': dict(offsets=(0.0, 20.0, 40.0), rank_by='hgt_stdev',
+                               max_candidates=20)}      # offsets: SynthTown's 0 10 20
 
 
 def _drive(db, name: str, samples: List[dict], data_root: str, num_cols: int,
@@ -98,19 +98,32 @@ def history_scenes(metainfo: dict, where: str = 'the info file') -> List[str]:
     if missing:
         raise ValueError(f'{where} lacks metainfo {missing}: make it again with '
                          'tools/create_data.py')
+    excluded = set(metainfo.get('excluded_history_scenes') or ())   # never history
     if metainfo['dataset'] != 'ithaca365' or metainfo['split'] == 'all':
-        return list(metainfo['scenes'])
+        return [s for s in metainfo['scenes'] if s not in excluded]
     dates = dict(train=metainfo['train_dates'], test=metainfo['test_dates'])
-    return [d for split in ITHACA_HISTORY_SPLITS[metainfo['split']] for d in dates[split]]
+    return [d for split in ITHACA_HISTORY_SPLITS[metainfo['split']] for d in dates[split]
+            if d not in excluded]
 
 
-def _open_or_create(dataset: str, map_dir: str, rules: dict) -> TraversalMap:
+def _default_rules(dataset: str, root: str) -> dict:
+    """The index's rules of ``dataset``: Ithaca365's offsets are the authors' on the real
+    dataset and the paper's on a SynthTown tree, as tools/create_data.py's."""
+    rules = dict(MAP_RULES[dataset])
+    if dataset == 'ithaca365':
+        from ..converters.ithaca365 import default_offsets
+        from ..source_kind import raw_source_kind
+        rules['offsets'] = default_offsets(raw_source_kind(root))
+    return rules
+
+
+def _open_or_create(dataset: str, root: str, map_dir: str, rules: dict) -> TraversalMap:
     try:
         tmap = TraversalMap(map_dir)
     except MapError:
         if osp.exists(osp.join(map_dir, 'manifest.json')):
             raise
-        return TraversalMap.create(map_dir, **dict(MAP_RULES[dataset], **rules))
+        return TraversalMap.create(map_dir, **dict(_default_rules(dataset, root), **rules))
     for key, value in rules.items():           # the rules asked for are the map's
         have = tmap.manifest['rules'].get(key, tmap.manifest.get(key))
         want = [float(v) for v in value] if key == 'offsets' else value
@@ -154,7 +167,7 @@ def build_map(dataset: str, root: str, map_dir: str, scenes: Optional[Sequence[s
 
 
 def _append_drives(dataset, root, map_dir, scenes, progress, rules) -> dict:
-    tmap = _open_or_create(dataset, map_dir, rules)
+    tmap = _open_or_create(dataset, root, map_dir, rules)
     stats = dict(appended=0, skipped=0, frames=0, bytes=0, km=0.0)
     for drive in tqdm(MAP_DATASETS[dataset](root, scenes), disable=not progress, unit='drive',
                       total=None if scenes is None else len(scenes), desc='traversal map'):

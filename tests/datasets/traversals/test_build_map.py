@@ -56,3 +56,24 @@ def test_a_second_build_of_the_same_map_stops_naming_the_first(prepared_lyft_pas
     finally:
         holder.kill()
         holder.wait()
+
+
+def test_a_new_ithaca365_map_takes_the_index_s_rules_of_its_source(tmp_path):
+    """The authors' offsets on a real tree, the paper's on SynthTown (as create_data);
+    the dates never used as history are not mapped from an info file's metainfo."""
+    from asyncdepth_plugin.datasets.converters.ithaca365 import ITHACA_OFFSETS, PAPER_ITHACA_OFFSETS
+    from asyncdepth_plugin.datasets.source_kind import write_synthtown_marker
+    from asyncdepth_plugin.datasets.traversals import history_scenes
+    from asyncdepth_plugin.datasets.traversals.build_map import _default_rules
+    real, synth = tmp_path / 'real', tmp_path / 'synth'
+    real.mkdir()
+    synth.mkdir()
+    write_synthtown_marker(str(synth), format='ithaca365')
+    assert tuple(_default_rules('ithaca365', str(real))['offsets']) == ITHACA_OFFSETS
+    assert tuple(_default_rules('ithaca365', str(synth))['offsets']) == PAPER_ITHACA_OFFSETS
+    meta = dict(dataset='ithaca365', split='test', scenes=['d3'], train_dates=['d0', 'd1'],
+                test_dates=['d3'], excluded_history_scenes=['d1'])
+    kept = set(history_scenes(meta, 'infos.pkl'))
+    assert 'd1' not in kept and 'd0' in kept
+    assert set(history_scenes(dict(meta, excluded_history_scenes=[]), 'infos.pkl')) == \
+        kept | {'d1'}
