@@ -301,3 +301,16 @@ def test_lift_splat_pixel_conventions_are_the_authors(name, asyncdepth):
     assert vt.pixel_positions == 'linspace' and vt.depth_target_raw_bounds
     (train_aug, ) = find_transforms(cfg, 'RandomImageAug3D', 'train')
     assert train_aug.rotate_first and tuple(train_aug.rot_lim) == (-5.4, 5.4)
+
+
+@pytest.mark.parametrize('rel', ASYNCDEPTH_PAPER, ids=osp.basename)
+def test_ithaca365_training_draws_among_the_10_best_ranked_traversals(rel):
+    """The authors' Ithaca365 configs (LimitOrPadTraversals use_only_first_n=10, training
+    only); Lyft draws among all, the test pipelines take the first N."""
+    from asyncdepth_plugin.engine import find_transforms
+    cfg = Config.fromfile(osp.join(REPO, 'configs', rel))
+    train = find_transforms(cfg, 'LoadPastTraversals', 'train')
+    test = find_transforms(cfg, 'LoadPastTraversals', 'test')
+    assert len(train) == 1 and train[0].select == 'random'
+    assert train[0].get('top_k') == (10 if 'ithaca365' in rel else None)
+    assert test and all(t.select == 'first' and t.get('top_k') is None for t in test)

@@ -7,5 +7,8 @@ model = dict(_base_.depth_branch, type='AsyncDepthLSSDetector', fusion=_base_.ls
 # the authors' PointsRangeFilter on the past points before rendering: inside the
 # point-cloud range (z in (-5, 3) m), in the augmented LiDAR frame
 render = [dict(_base_.render[0], point_range=_base_.point_cloud_range)]
-train_dataloader = dict(dataset=dict(pipeline=_base_.load_train + _base_.past_train + _base_.aug_train + render + _base_.pack_train))
+# training draws its traversals among the 10 best-ranked, as the authors' Ithaca365
+# configs (LimitOrPadTraversals use_only_first_n=10)
+past_train = [dict(_base_.past_train[0], top_k=10), _base_.past_train[1]]
+train_dataloader = dict(dataset=dict(pipeline=_base_.load_train + past_train + _base_.aug_train + render + _base_.pack_train))
 test_dataloader = val_dataloader = dict(dataset=dict(pipeline=_base_.load_test + _base_.past_test + _base_.aug_test + render + _base_.pack_test))
