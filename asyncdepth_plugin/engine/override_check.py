@@ -64,9 +64,10 @@ def format_dropped(dropped: List[Tuple[str, object, Dict[str, object]]],
     lines = []
     for key, value, needed in dropped:
         paths = ' '.join(f'{p}={v!r}' for p, v in needed.items())
-        lines.append(f'--cfg-options {key}={value!r} changed the top-level variable {key!r} '
-                     f'only: mmengine copied its old value into the config\'s components when '
-                     f'it read the file, so they keep it. It stands for: {paths}')
+        lines.append(f'--cfg-options {key}={value!r} reached only the top-level key {key!r}: '
+                     'mmengine copied the config\'s variables into its components when it '
+                     'read the file, and this tool does not expand the plugin\'s shorthands, '
+                     f'so the components keep their values. It stands for: {paths}')
     where = config or 'CONFIG'
     lines.append(f'Run the plugin\'s tools, which expand it (python tools/train.py {where} '
                  '--cfg-options KEY=VALUE, or tools/test.py), or give the full paths above.')
