@@ -71,6 +71,18 @@ def prepared_lyft(synthtown_lyft, tmp_path_factory):
 
 
 @pytest.fixture(scope='session')
+def richest_test_sample(prepared_lyft):
+    """The test sample (no pipeline) of the prepared Lyft layout with the most traversals."""
+    from mmdet3d.registry import DATASETS
+    raw, out, _ = prepared_lyft
+    ds = DATASETS.build(dict(type='LyftResplitDataset', data_root=osp.join(raw, 'v1.01-train'),
+                             ann_file=osp.join(out, 'lyft_infos_test.pkl'), test_mode=True,
+                             pipeline=[]))
+    best = max(range(len(ds)), key=lambda i: len(ds.get_data_info(i)['past_traversals']))
+    return ds[best]
+
+
+@pytest.fixture(scope='session')
 def prepared_lyft_past(synthtown_lyft, tmp_path_factory):
     """create_data lyft --history past --min-traversals 0 on SynthTown tiny: every
     keyframe indexed, with the traversals recorded before it (maybe none)."""

@@ -1,6 +1,5 @@
 """LoadPastTraversals and PastTraversalNoise on SynthTown tiny, through the dataset; a
 missing store frame names the sample."""
-import os.path as osp
 
 import numpy as np
 import pytest
@@ -11,14 +10,8 @@ from asyncdepth_plugin.datasets.traversals.store import StoreError, read_frame
 
 
 @pytest.fixture(scope='module')
-def sample(prepared_lyft):
-    raw, out, _ = prepared_lyft
-    ds = DATASETS.build(dict(type='LyftResplitDataset', data_root=osp.join(raw, 'v1.01-train'),
-                             ann_file=osp.join(out, 'lyft_infos_test.pkl'), test_mode=True,
-                             pipeline=[]))
-    # a sample with the most traversals
-    best = max(range(len(ds)), key=lambda i: len(ds.get_data_info(i)['past_traversals']))
-    return ds[best]
+def sample(richest_test_sample):
+    return richest_test_sample
 
 
 def load(results, **kw):

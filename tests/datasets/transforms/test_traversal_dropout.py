@@ -13,13 +13,8 @@ from asyncdepth_plugin.utils.sample_rng import StreamIndex
 
 
 @pytest.fixture(scope='module')
-def sample(prepared_lyft):
-    raw, out, _ = prepared_lyft
-    ds = DATASETS.build(dict(type='LyftResplitDataset', data_root=osp.join(raw, 'v1.01-train'),
-                             ann_file=osp.join(out, 'lyft_infos_test.pkl'), test_mode=True,
-                             pipeline=[]))
-    best = max(range(len(ds)), key=lambda i: len(ds.get_data_info(i)['past_traversals']))
-    return ds[best]
+def sample(richest_test_sample):
+    return richest_test_sample
 
 
 def _counts(sample, draws, **kw):
