@@ -9,10 +9,11 @@ and ``bestpos`` on every sample_data, ``locations.json``.
 import json
 import os.path as osp
 from collections import defaultdict
-from typing import List
+from typing import List, Tuple
 
 __all__ = ['Ithaca365Tables', 'ACCURATE_POS_TYPE', 'ITHACA_VERSION', 'ITHACA_POINT_COLUMNS',
-           'ITHACA_HISTORY_SPLITS', 'IGNORED_HISTORY_DATES']
+           'ITHACA_HISTORY_SPLITS', 'IGNORED_HISTORY_DATES', 'ITHACA_OFFSETS',
+           'PAPER_ITHACA_OFFSETS', 'default_offsets']
 
 ACCURATE_POS_TYPE = 56  # bestpos.field.pos_type.type >= 56: accurate localisation
 ITHACA_VERSION = 'v1.1'
@@ -23,10 +24,21 @@ ITHACA_HISTORY_SPLITS = {'train': ['train'], 'test': ['train', 'test'], 'all': [
 # the devkit's ``ignored_history`` (Ithaca365 constructor, HEAD 7dbb151): drives never used
 # as history "due to low lidar reflectance" (its list names 02-03-2022 twice)
 IGNORED_HISTORY_DATES = ('02-03-2022', '11-29-2021', '12-02-2021', '12-03-2021', '12-19-2021b')
+# the frame offsets of a traversal: the authors' configs (select_traversal_frames [0, 4, 8]
+# of the devkit's 5 m steps) and the paper's text, SynthTown's default
+ITHACA_OFFSETS = (0.0, 20.0, 40.0)
+PAPER_ITHACA_OFFSETS = (0.0, 10.0, 20.0)
 TABLES = ('attribute', 'calibrated_sensor', 'category', 'ego_pose', 'instance', 'log', 'map',
           'sample', 'sample_annotation', 'sample_data', 'scene', 'sensor', 'visibility',
           'locations')
 OPTIONAL = ('object_ann', 'weather')
+
+
+def default_offsets(source: str) -> Tuple[float, ...]:
+    """The frame offsets a tree of ``source`` ('real' / 'synthtown') gets without
+    ``offsets``: the authors' on the real dataset, the paper's on SynthTown (the index and
+    the traversal map alike)."""
+    return ITHACA_OFFSETS if source == 'real' else PAPER_ITHACA_OFFSETS
 
 
 class Ithaca365Tables:

@@ -14,8 +14,11 @@ from typing import Optional, Sequence, Tuple
 from ..ithaca365_tables import (
     IGNORED_HISTORY_DATES,
     ITHACA_HISTORY_SPLITS,
+    ITHACA_OFFSETS,
     ITHACA_POINT_COLUMNS,
+    PAPER_ITHACA_OFFSETS,
     Ithaca365Tables,
+    default_offsets,
 )
 from ..nuscenes_tables import scene_samples, sensor_poses
 from ..traversals.index import TraversalFrame
@@ -26,16 +29,6 @@ __all__ = ['create_ithaca365', 'default_offsets', 'scene_date_key', 'ITHACA_CLAS
 
 ITHACA_CLASSES = ('car', 'pedestrian')
 ITHACA_CAMERAS = ('cam0', 'cam2')
-ITHACA_OFFSETS = (0.0, 20.0, 40.0)         # the authors' configs (select_traversal_frames)
-PAPER_ITHACA_OFFSETS = (0.0, 10.0, 20.0)   # the paper's text; SynthTown's default
-
-
-def default_offsets(source: str) -> Tuple[float, ...]:
-    """The frame offsets a prepared tree of ``source`` ('real' / 'synthtown') gets without
-    ``offsets``: the authors' on the real dataset, the paper's on SynthTown."""
-    return ITHACA_OFFSETS if source == 'real' else PAPER_ITHACA_OFFSETS
-
-
 def scene_date_key(name: str) -> Tuple[int, str, str, str, str]:
     """Sort key of an Ithaca365 scene name in time order: the real names are dates
     ``MM-DD-YYYY`` with an optional suffix (``12-19-2021b``, the devkit's splits);

@@ -23,10 +23,16 @@ from tqdm import tqdm
 
 from ...utils.atomic_io import remove_temporaries
 from ...utils.output_claim import claim_output, release_output
-from ..ithaca365_tables import ITHACA_HISTORY_SPLITS, ITHACA_POINT_COLUMNS, Ithaca365Tables
+from ..ithaca365_tables import (
+    ITHACA_HISTORY_SPLITS,
+    ITHACA_POINT_COLUMNS,
+    Ithaca365Tables,
+    default_offsets,
+)
 from ..lidar_io import load_lidar_bin
 from ..lyft_tables import LYFT_POINT_COLUMNS, open_lyft_tables
 from ..nuscenes_tables import pick_scenes, scene_samples, sensor_poses
+from ..source_kind import raw_source_kind
 from .map import MapDrive, MapError, TraversalMap
 
 __all__ = ['lyft_drives', 'ithaca365_drives', 'build_map', 'build_lyft_map',
@@ -111,8 +117,6 @@ def _default_rules(dataset: str, root: str) -> dict:
     dataset and the paper's on a SynthTown tree, as tools/create_data.py's."""
     rules = dict(MAP_RULES[dataset])
     if dataset == 'ithaca365':
-        from ..converters.ithaca365 import default_offsets
-        from ..source_kind import raw_source_kind
         rules['offsets'] = default_offsets(raw_source_kind(root))
     return rules
 

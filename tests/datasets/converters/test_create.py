@@ -239,7 +239,11 @@ def test_ithaca_split_none_keeps_every_accurate_frame(synthtown_ithaca, tmp_path
         create_ithaca365(root, str(tmp_path / 'o2'), split='none', test_dates=['x'])
 
 
-def test_perfect_predictions_on_the_converted_infos_score_exactly_one(prepared_lyft, tmp_path):
+@pytest.mark.parametrize('protocol', ['counted', 'annotation'])
+def test_perfect_predictions_on_the_converted_infos_score_exactly_one(prepared_lyft, tmp_path,
+                                                                     protocol):
+    """Under the counted protocol the boxes without a point are not evaluated; under the
+    authors' (the Lyft tables hold no counts) every annotated box is."""
     from mmdet3d.registry import METRICS
     from mmdet3d.structures import LiDARInstance3DBoxes
     _, out, _ = prepared_lyft
@@ -247,16 +251,20 @@ def test_perfect_predictions_on_the_converted_infos_score_exactly_one(prepared_l
     data = mmengine.load(ann)
     classes = tuple(data['metainfo']['classes'])
     metric = METRICS.build(dict(type='AsyncDepthDetMetric', ann_file=ann, plot_curves=False,
-                                empty_class='nan', output_dir=str(tmp_path)))
+                                empty_class='nan', output_dir=str(tmp_path),
+                                gt_point_counts=protocol))
     metric.dataset_meta = dict(classes=classes)
     samples = []
     for f in data['data_list']:
-        inst = [i for i in f['instances'] if i['bbox_label_3d'] >= 0 and i['num_lidar_pts'] > 0]
+        inst = [i for i in f['instances'] if i['bbox_label_3d'] >= 0
+                and (i['num_lidar_pts'] > 0 or protocol == 'annotation')]
         samples.append(dict(sample_idx=f['sample_idx'], token=f['token'], pred_instances_3d=dict(
             bboxes_3d=LiDARInstance3DBoxes(torch.tensor([i['bbox_3d'] for i in inst],
                                                         dtype=torch.float32).reshape(-1, 7)),
             scores_3d=torch.full((len(inst), ), 0.9),
             labels_3d=torch.tensor([i['bbox_label_3d'] for i in inst], dtype=torch.long))))
+    assert any(i['num_lidar_pts'] == 0 for f in data['data_list'] for i in f['instances']
+               if i['bbox_label_3d'] >= 0)           # the two protocols differ here
     metric.process({}, samples)
     res = metric.evaluate(size=len(samples))
     assert res['AsyncDepth/mAP'] == pytest.approx(1.0)
