@@ -71,13 +71,20 @@ def prepared_lyft(synthtown_lyft, tmp_path_factory):
 
 
 @pytest.fixture(scope='session')
-def richest_test_sample(prepared_lyft):
-    """The test sample (no pipeline) of the prepared Lyft layout with the most traversals."""
+def lyft_test_dataset(prepared_lyft):
+    """The test split of the prepared Lyft layout as a dataset without a pipeline."""
     from mmdet3d.registry import DATASETS
     raw, out, _ = prepared_lyft
-    ds = DATASETS.build(dict(type='LyftResplitDataset', data_root=osp.join(raw, 'v1.01-train'),
-                             ann_file=osp.join(out, 'lyft_infos_test.pkl'), test_mode=True,
-                             pipeline=[]))
+    return DATASETS.build(dict(type='LyftResplitDataset',
+                               data_root=osp.join(raw, 'v1.01-train'),
+                               ann_file=osp.join(out, 'lyft_infos_test.pkl'), test_mode=True,
+                               pipeline=[]))
+
+
+@pytest.fixture(scope='session')
+def richest_test_sample(lyft_test_dataset):
+    """The test sample (no pipeline) of the prepared Lyft layout with the most traversals."""
+    ds = lyft_test_dataset
     best = max(range(len(ds)), key=lambda i: len(ds.get_data_info(i)['past_traversals']))
     return ds[best]
 

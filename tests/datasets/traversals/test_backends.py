@@ -9,7 +9,7 @@ from typing import Dict
 import mmengine
 import numpy as np
 import pytest
-from mmdet3d.registry import DATASETS, TRANSFORMS
+from mmdet3d.registry import TRANSFORMS
 from mmengine.fileio import register_backend
 from mmengine.fileio.backends import BaseStorageBackend
 
@@ -68,12 +68,10 @@ def upload(local_dir: str, key: str) -> str:
 
 
 @pytest.fixture(scope='module')
-def samples(prepared_lyft):
+def samples(prepared_lyft, lyft_test_dataset):
     """Test samples of SynthTown tiny with past traversals, and the store's memfs URI."""
-    raw, out, _ = prepared_lyft
-    ds = DATASETS.build(dict(type='LyftResplitDataset', data_root=osp.join(raw, 'v1.01-train'),
-                             ann_file=osp.join(out, 'lyft_infos_test.pkl'), test_mode=True,
-                             pipeline=[]))
+    _, out, _ = prepared_lyft
+    ds = lyft_test_dataset
     with_past = [i for i in range(len(ds)) if ds.get_data_info(i)['past_traversals']]
     assert len(with_past) >= 3
     picked = [ds[i] for i in with_past[::max(len(with_past) // 6, 1)]]
