@@ -24,7 +24,7 @@ import sys
 from mmengine.config import DictAction
 
 import asyncdepth_plugin  # noqa: F401
-from asyncdepth_plugin.apis import check_out_dir, run_drive
+from asyncdepth_plugin.apis import check_drive_out_dir, run_drive
 from asyncdepth_plugin.engine import load_config
 from asyncdepth_plugin.engine.checkpoint_match import CheckpointMismatchError
 
@@ -50,7 +50,7 @@ def main(argv=None):
     p.add_argument('--cfg-options', nargs='+', action=DictAction)
     a = p.parse_args(argv)
     try:
-        check_out_dir(a.out, a.drive, a.overwrite, a.still)
+        check_drive_out_dir(a.out, a.drive, a.overwrite, a.still)
         cfg = load_config(a.config, a.cfg_options)
         baseline = None if a.baseline is None else (load_config(a.baseline[0], a.cfg_options),
                                                      a.baseline[1])

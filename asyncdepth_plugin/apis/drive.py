@@ -4,7 +4,7 @@ drive), the latency per stage, and a video you can watch (drawn by
 
 Outputs are named after the drive (``OUT/<drive>.predictions.json``, ``OUT/<drive>.mp4``),
 so several drives share a folder; ``--out`` is checked before any work
-(:func:`check_out_dir`): a file, a folder that cannot be written, or (``tools/infer.py``
+(:func:`check_drive_out_dir`): a file, a folder that cannot be written, or (``tools/infer.py``
 without ``--overwrite``) a folder that holds this drive's outputs of an earlier run is
 refused. Before the
 first frame the drive is compared with the map's extent and time span
@@ -29,7 +29,7 @@ from ..utils import atomic_write
 from ..visualization.drive import draw_drive_frame, write_video
 from .inferencer import AsyncDepthInferencer, frame_input, jsonable_prediction
 
-__all__ = ['run_drive', 'drive_frames', 'summarise_latency', 'check_out_dir', 'drive_outputs']
+__all__ = ['run_drive', 'drive_frames', 'summarise_latency', 'check_drive_out_dir', 'drive_outputs']
 
 
 def drive_frames(infos: List[dict], scene: str) -> List[dict]:
@@ -65,7 +65,7 @@ def drive_outputs(out_dir: str, scene: str) -> Dict[str, str]:
                 video_gif=base + '.gif')
 
 
-def check_out_dir(out_dir: str, scene: str, overwrite: bool = False,
+def check_drive_out_dir(out_dir: str, scene: str, overwrite: bool = False,
                   still: Optional[str] = None) -> None:
     """Refuse an output folder before any work: a path that is a file, a folder that
     cannot be created or written, and one that holds this drive's outputs of an earlier
@@ -110,7 +110,7 @@ def run_drive(config: Union[str, Config], checkpoint: str, map_dir: Optional[str
         checkpoint (str): Its checkpoint (one of another model is refused, naming it).
         map_dir (str, optional): Traversal map (AsyncDepth configs).
         scene (str): The drive (a test-split scene name).
-        out_dir (str): Where the outputs go (checked first, :func:`check_out_dir`).
+        out_dir (str): Where the outputs go (checked first, :func:`check_drive_out_dir`).
         baseline (tuple, optional): (config, checkpoint) of a baseline drawn beside.
         camera (str, optional): The camera drawn; defaults to the first.
         max_frames (int, optional): Stop after this many frames.
@@ -127,7 +127,7 @@ def run_drive(config: Union[str, Config], checkpoint: str, map_dir: Optional[str
     """
     import cv2
     import mmengine
-    check_out_dir(out_dir, scene, overwrite, still)
+    check_drive_out_dir(out_dir, scene, overwrite, still)
     cfg = load_config(config) if isinstance(config, str) else config
     ds = cfg.test_dataloader.dataset
     ann = osp.join(ds.get('data_root', ''), ds['ann_file'])

@@ -57,15 +57,14 @@ def matched_flags(gts: Sequence[FrameBoxes], preds: Sequence[FrameBoxes], num_cl
         idx = np.arange(len(pr['score']))
         order = np.lexsort((-idx, -pr['score']))      # as accumulate_class
         frame = pr['frame'][order].astype(np.int64)
+        start = frame_offsets(gt['frame'], len(gts))
+        pred_xy = np.ascontiguousarray(pr['xy'][order], np.float64)
+        gt_xy = np.ascontiguousarray(gt['xy'], np.float64)
         for th in dist_ths:
             if len(gt['frame']) == 0 or len(frame) == 0:
                 tp = np.zeros(len(frame), dtype=bool)
             else:
-                start = frame_offsets(gt['frame'], len(gts))
-                match = greedy_match(frame, np.ascontiguousarray(pr['xy'][order], np.float64),
-                                     start, np.ascontiguousarray(gt['xy'], np.float64),
-                                     float(th))
-                tp = match >= 0
+                tp = greedy_match(frame, pred_xy, start, gt_xy, float(th)) >= 0
             out[(c, float(th))] = dict(frame=frame, tp=tp, npos=npos)
     return out
 
