@@ -152,9 +152,9 @@ def test_study_runs_the_lift_splat_pair(tmp_path, monkeypatch):
     res = study.run_study(out, preset='tiny', fmt='lyft', seed=0,
                           detectors=['lss'], iters=2, max_eval_samples=2,
                           ablation_cells=CELLS[:1], figures=1, workers=1, progress=False,
-                          configs_dir=CONFIGS, baseline_seeds=[1],
+                          configs_dir=CONFIGS, baseline_seeds=[1], asyncdepth_seeds=[1],
                           test_histories=('any', 'past'))
-    names = ['lss', 'lss-asyncdepth', 'lss-seed1']
+    names = ['lss', 'lss-asyncdepth', 'lss-seed1', 'lss-asyncdepth-seed1']
     assert [r['labels'] for r in res['rows']['lss']] == [[n] for n in names]
     assert [r['labels'] for r in res['rows']['lss@past']] == [[f'{n}@past'] for n in names]
     assert all(0.0 <= r['DS'] <= 1.0 for r in res['rows']['lss'])
@@ -178,6 +178,18 @@ def test_study_runs_the_lift_splat_pair(tmp_path, monkeypatch):
     saved = json.load(open(res['json']))
     assert saved['baseline_seed_spread']['lss'] == pytest.approx(
         abs(res['rows']['lss'][0]['mAP'] - res['rows']['lss'][2]['mAP']))
+    # the second AsyncDepth seed: its own checkpoint, its spread, and compared with the
+    # baseline of its seed (the bootstrap stage names that pair)
+    a0, a1 = (torch.load(res['checkpoints'][n], map_location='cpu', weights_only=False)
+              ['state_dict'] for n in ('lss-asyncdepth', 'lss-asyncdepth-seed1'))
+    assert any(not torch.equal(a0[k], a1[k]) for k in a0)
+    sg = saved['seed_gains']['lss']
+    assert sg['seeds'] == [0, 1] and len(sg['gains']) == 2
+    assert sg['asyncdepth_spread'] == pytest.approx(
+        100 * abs(res['rows']['lss'][1]['mAP'] - res['rows']['lss'][3]['mAP']))
+    assert list(saved['gain_intervals']['lss']) == [
+        'lss-asyncdepth', 'lss-asyncdepth-seed1']
+    assert 'Gain per training seed' in open(res['results']).read()
     text = open(res['results']).read()
     assert 'lss-seed1@past' in text and 'past-only history' in text
     assert osp.isfile(osp.join(out, 'train', 'lss-asyncdepth', 'iter_2.pth'))
@@ -185,6 +197,9 @@ def test_study_runs_the_lift_splat_pair(tmp_path, monkeypatch):
     with pytest.raises(ValueError, match='baseline_seeds'):
         study.run_study(out, preset='tiny', fmt='lyft', seed=0, detectors=['lss'], iters=2,
                         configs_dir=CONFIGS, baseline_seeds=[0])
+    with pytest.raises(ValueError, match='asyncdepth_seeds'):
+        study.run_study(out, preset='tiny', fmt='lyft', seed=0, detectors=['lss'], iters=2,
+                        configs_dir=CONFIGS, asyncdepth_seeds=[1, 1])
     with pytest.raises(ValueError, match='test_histories'):
         study.run_study(out, preset='tiny', fmt='lyft', seed=0, detectors=['lss'], iters=2,
                         configs_dir=CONFIGS, test_histories=('future', ))

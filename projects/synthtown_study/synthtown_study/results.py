@@ -14,14 +14,17 @@ __all__ = ['write_results']
 def write_results(out: str, world: dict, iters: Optional[int], train_seed: int,
                   options: dict, rows_by_detector: dict, gains: dict, ablations: dict,
                   figure_files: List[str], spreads: dict, intervals: Optional[dict] = None,
-                  buckets: Optional[dict] = None) -> dict:
+                  buckets: Optional[dict] = None,
+                  seed_gains: Optional[dict] = None) -> dict:
     """Write ``OUT/results.md`` (the paper-layout tables, one per detector and test
     history) and ``OUT/results.json`` atomically; returns their paths and the rows.
 
     ``intervals``: per table, per AsyncDepth run, the paired bootstrap interval of its mAP
     gain (``paired_bootstrap_gain``); ``buckets``: per table, per run, the metric's
-    ``by_history`` (a table and ``OUT/history_buckets_<table>.png``)."""
-    intervals, buckets = intervals or {}, buckets or {}
+    ``by_history`` (a table and ``OUT/history_buckets_<table>.png``); ``seed_gains``: per
+    table, the AsyncDepth gain of every training seed over the baseline of its seed, their
+    mean and the AsyncDepth seed spread."""
+    intervals, buckets, seed_gains = intervals or {}, buckets or {}, seed_gains or {}
     md = [f'# SynthTown study: preset {world["preset"]}, {world["format"]} layout, world '
           f'seed {world["seed"]}'
           + (f', {world["drives"]} drives a route' if 'drives' in world else ''), '',
@@ -43,6 +46,8 @@ def write_results(out: str, world: dict, iters: Optional[int], train_seed: int,
         if det in spreads:
             md += [f'Baseline seed spread (largest minus smallest mAP): '
                    f'{100 * spreads[det]:.2f}', '']
+        if det in seed_gains:
+            md += [_seed_gain_line(seed_gains[det]), '']
         if det in buckets:
             md += ['mAP by the number of earlier drives of the test sample\'s place (the '
                    'same checkpoints and samples; bucket 0: a road without history):', '',
@@ -59,6 +64,7 @@ def write_results(out: str, world: dict, iters: Optional[int], train_seed: int,
     dump_atomic(dict(world=world, iters=iters, train_seed=train_seed, options=options,
                      rows={d: r for d, r in rows_by_detector.items()}, gains=gains,
                      baseline_seed_spread=spreads, gain_intervals=intervals,
+                     seed_gains=seed_gains,
                      history_buckets=buckets, history_plots=plots,
                      ablation={d: a['json'] for d, a in ablations.items()},
                      figures=figure_files), json_path)
@@ -77,3 +83,13 @@ def _interval_line(run: str, iv: dict) -> str:
     return (f'Gain of {run}: mAP {iv["gain"]:+.2f}, {100 * iv["level"]:.0f} % paired bootstrap '
             f'interval [{iv["low"]:+.2f}, {iv["high"]:+.2f}] over {iv["num_groups"]} test '
             f'scenes ({iv["num_resamples"]} resamples, seed {iv["seed"]})')
+
+
+def _seed_gain_line(sg: dict) -> str:
+    """'Gain per training seed (over the baseline of the same seed): ...; mean ...'."""
+    per = ', '.join(f'seed {s} {"n/a" if g is None else f"{g:+.2f}"}'
+                    for s, g in zip(sg['seeds'], sg['gains']))
+    mean = 'n/a' if sg['mean_gain'] is None else f'{sg["mean_gain"]:+.2f}'
+    return (f'Gain per training seed (each over the baseline of its seed where one was '
+            f'trained): {per}; mean {mean}. AsyncDepth seed spread (largest minus smallest '
+            f'mAP): {sg["asyncdepth_spread"]:.2f}')

@@ -10,7 +10,8 @@ last checkpoint):
    indexed with ``history='past'``, whose test samples have earlier drives only);
 3. ``train/<run>``: every run (the baseline, AsyncDepth, and each named train-time
    variant of AsyncDepth) with the same schedule and seed, in ``OUT/train/<run>``, and
-   the baseline again with each extra training seed (``<detector>-seed<S>``);
+   the baseline again with each extra training seed (``<detector>-seed<S>``), and
+   AsyncDepth again with each of its extra seeds (``<detector>-asyncdepth-seed<S>``);
 4. ``eval/<run>``: the paper's metric on the held-out split (``OUT/eval/<run>``; on an
    extra test history ``OUT/eval/<run>@<history>``, the same checkpoints);
 5. ``ablate``: the test-time ablations of the AsyncDepth checkpoint (``OUT/ablate``);
@@ -237,6 +238,7 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
               figures: int = 3, workers: int = 2, progress: bool = True,
               drives: Optional[int] = None, configs_dir: str = LIBRARY_CONFIGS,
               baseline_seeds: Sequence[int] = (),
+              asyncdepth_seeds: Sequence[int] = (),
               test_histories: Sequence[str] = ('any', ),
               pairs: Optional[Dict[str, Tuple[str, str]]] = None) -> dict:
     """Run (or continue) the study; returns what it wrote.
@@ -271,6 +273,11 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
             (default: the repository's ``configs/``, :data:`LIBRARY_CONFIGS`).
         baseline_seeds: Extra training seeds of the baseline (``<detector>-seed<S>``
             rows, for the seed spread: the largest minus the smallest baseline mAP).
+        asyncdepth_seeds: Extra training seeds of the AsyncDepth config
+            (``<detector>-asyncdepth-seed<S>`` rows): its seed spread, and the gain per
+            training seed over the baseline of the same seed (a seed in
+            ``baseline_seeds``; otherwise over the baseline of ``train_seed``), with its
+            own bootstrap interval, and their mean.
         test_histories: Histories of the test samples' traversals (:data:`TEST_HISTORIES`;
             ``'any'``: the paper's protocol, the study's data). ``'past'`` prepares the
             world again with only drives recorded before each sample and evaluates every
@@ -310,6 +317,9 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
     if len(set(baseline_seeds)) != len(baseline_seeds) or train_seed in baseline_seeds:
         raise ValueError(f'baseline_seeds {list(baseline_seeds)} must differ from each other '
                          f'and from train_seed {train_seed}')
+    if len(set(asyncdepth_seeds)) != len(asyncdepth_seeds) or train_seed in asyncdepth_seeds:
+        raise ValueError(f'asyncdepth_seeds {list(asyncdepth_seeds)} must differ from each '
+                         f'other and from train_seed {train_seed}')
     if drives is not None and (int(drives) != drives or drives < 2):
         raise ValueError(f'drives must be an integer >= 2 (a place needs a past drive), '
                          f'got {drives!r}')
@@ -352,12 +362,17 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
 
     rows_by_detector, ablations, figure_files, gains = {}, {}, [], {}
     all_ckpts, all_cfgs, spreads, intervals, buckets = {}, {}, {}, {}, {}
+    seed_gains = {}
     for det, (base_cfg, ad_cfg) in pairs.items():
         runs = [(f'{det}', base_cfg, {}, train_seed),
                 (f'{det}-asyncdepth', ad_cfg, {}, train_seed)]
         runs += [(f'{det}-asyncdepth-{v}', path, {}, train_seed)
                  for v, path in variants.get(det, {}).items()]
         runs += [(f'{det}-seed{s}', base_cfg, {}, s) for s in baseline_seeds]
+        runs += [(f'{det}-asyncdepth-seed{s}', ad_cfg, {}, s) for s in asyncdepth_seeds]
+        # the baseline each AsyncDepth run is compared with: the one of its training seed
+        base_of = {f'{det}-asyncdepth-seed{s}': f'{det}-seed{s}' if s in baseline_seeds
+                   else det for s in asyncdepth_seeds}
         entries, ckpts, cfgs, frame_dumps = {h: [] for h in test_histories}, {}, {}, {}
         for name, config, overrides, seed in runs:
             cfg = _run_cfg(config, paths, iters, {**options, **overrides}, seed)
@@ -386,15 +401,29 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
             rows_by_detector[key] = rows
             gains[key] = gain_summary(rows[0], rows[1])
             intervals[key] = {
-                run: _bootstrap(key, det, run, frame_dumps[history], paths, stages, progress)
+                run: _bootstrap(key, base_of.get(run, det), run, frame_dumps[history], paths,
+                                stages, progress)
                 for run, _, _, _ in runs[1:] if not run.startswith(f'{det}-seed')}
             by_history = {r['labels'][0]: res.get('by_history') for (_, res), r in
                           zip(entries[history], rows)}
             if any(v for v in by_history.values()):
                 buckets[key] = by_history
-            seeds = [rows[0]] + rows[len(rows) - len(baseline_seeds):] if baseline_seeds else []
-            if seeds:
+            by_run = {run: row for (run, _, _, _), row in zip(runs, rows)}
+            seeds = [by_run[det]] + [by_run[f'{det}-seed{s}'] for s in baseline_seeds]
+            if baseline_seeds:
                 spreads[key] = max(r['mAP'] for r in seeds) - min(r['mAP'] for r in seeds)
+            if asyncdepth_seeds:
+                ad_rows = [by_run[f'{det}-asyncdepth']] + [
+                    by_run[f'{det}-asyncdepth-seed{s}'] for s in asyncdepth_seeds]
+                per_seed = [intervals[key][f'{det}-asyncdepth']['gain']] + [
+                    intervals[key][f'{det}-asyncdepth-seed{s}']['gain']
+                    for s in asyncdepth_seeds]
+                seed_gains[key] = dict(
+                    seeds=[train_seed] + list(asyncdepth_seeds),
+                    gains=per_seed,
+                    mean_gain=(None if None in per_seed else sum(per_seed) / len(per_seed)),
+                    asyncdepth_spread=100 * (max(r['mAP'] for r in ad_rows)
+                                             - min(r['mAP'] for r in ad_rows)))
         if ablation_cells is None or len(ablation_cells):
             ablations[det] = run_ablation(
                 ad_cfg, ckpts[f'{det}-asyncdepth'], osp.join(paths['ablate'], det),
@@ -408,6 +437,6 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                 out_dir=osp.join(paths['figures'], det), num=figures)
     res = write_results(out, world, iters, train_seed, options, rows_by_detector, gains,
                          ablations, figure_files, spreads, intervals=intervals,
-                         buckets=buckets)
+                         buckets=buckets, seed_gains=seed_gains)
     res.update(checkpoints=all_ckpts, configs=all_cfgs)
     return res

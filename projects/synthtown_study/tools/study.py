@@ -63,6 +63,10 @@ def parse_args(argv=None):
     p.add_argument('--baseline-seeds', type=int, nargs='+', default=[],
                    help='extra training seeds of the baseline, as rows <detector>-seed<S> '
                         '(the seed spread)')
+    p.add_argument('--asyncdepth-seeds', type=int, nargs='+', default=[],
+                   help='extra training seeds of the AsyncDepth config, as rows '
+                        '<detector>-asyncdepth-seed<S>, each compared with the baseline of '
+                        'its seed (from --baseline-seeds) where there is one')
     p.add_argument('--test-history', nargs='+', default=['any'], choices=TEST_HISTORIES,
                    help="test samples' traversal history: any (the paper's protocol), past "
                         '(only earlier drives, every test sample kept, also those with none; '
@@ -93,7 +97,8 @@ def main(argv=None):
                     eval_frame_stride=a.eval_frame_stride,
                     ablation_cells=[] if a.no_ablation else None, options=a.cfg_options,
                     figures=a.figures, workers=a.workers, configs_dir=LIBRARY_CONFIGS,
-                    baseline_seeds=a.baseline_seeds, test_histories=a.test_history)
+                    baseline_seeds=a.baseline_seeds, asyncdepth_seeds=a.asyncdepth_seeds,
+                    test_histories=a.test_history)
     print(open(res['results']).read())
     print('written:')
     for path in [res['results'], res['json']] + list(res['ablation'].values()) + res['figures']:
