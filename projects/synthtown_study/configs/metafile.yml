@@ -327,6 +327,17 @@ Models:
       Report: not measured yet
     Results: []
 
+  - Name: fcos3d-asyncdepth-tdrop30_r18-scratch_fpn_head-gn_1xb4-1600it_synthtown-lyft-2cls-mono3d
+    In Collection: SynthTown study
+    Config: projects/synthtown_study/configs/asyncdepth/fcos3d-asyncdepth-tdrop30_r18-scratch_fpn_head-gn_1xb4-1600it_synthtown-lyft-2cls-mono3d.py
+    Metadata:
+      Training Data: SynthTown (Lyft layout)
+      Iterations: 1600
+      Batch Size: 4
+      Baseline: projects/synthtown_study/configs/fcos3d/fcos3d_r18-scratch_fpn_head-gn_1xb4-1600it_synthtown-lyft-2cls-mono3d.py
+      Report: not measured yet
+    Results: []
+
   - Name: fcos3d-asyncdepth-dc128_r18-scratch_fpn_head-gn-ctr32_1xb4-3000it_synthtown-lyft-2cls-mono3d
     In Collection: SynthTown study
     Config: projects/synthtown_study/configs/asyncdepth/fcos3d-asyncdepth-dc128_r18-scratch_fpn_head-gn-ctr32_1xb4-3000it_synthtown-lyft-2cls-mono3d.py
