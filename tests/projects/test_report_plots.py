@@ -16,7 +16,8 @@ from projects.synthtown_study.synthtown_study.report_plots import ResultsError, 
 RESULTS = osp.join(REPO, 'projects', 'synthtown_study', 'results')
 PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
 PLOTS = {'gain_by_range_fcos3d.png', 'gain_by_range_lift-splat.png', 'nmax.png',
-         'localisation_noise.png', 'depth_branches_latency.png', 'history.png'}
+         'localisation_noise.png', 'depth_branches_latency.png', 'history.png',
+         'traversal_dropout.png'}
 
 
 def _results_copy(tmp_path, name=None, edit=None):
@@ -75,6 +76,8 @@ def _drop(path):
     ('depth_branches.json', ['groups'], 'groups'),
     ('history.json', ['settings', 0, 'past', 'asyncdepth', 'car_30_50'],
      'settings[0].past.asyncdepth.car_30_50'),
+    ('traversal_dropout.json', ['settings', 0, 'models', 0, 'n_max', 0, 'mAP'],
+     'settings[0].models[0].n_max[0].mAP'),
 ])
 def test_a_missing_key_names_the_file_and_the_key(tmp_path, name, path, key):
     results = _results_copy(tmp_path, name, _drop(path))
@@ -92,6 +95,16 @@ def test_a_malformed_value_names_the_file_and_the_key(tmp_path):
     with pytest.raises(ResultsError, match=r"localisation_noise\.json: key "
                        r"'curves\[1\]\.points\[0\]\.mAP' must be a number, got '7\.3'"):
         report_plots.plot_localisation_noise(results, str(tmp_path / 'figures'))
+
+
+def test_a_model_without_a_baseline_bucket_is_named(tmp_path):
+    """Every model's bars stand beside the baseline's on the same buckets."""
+    def edit(data):
+        data['settings'][0]['models'][-1]['buckets'].pop(0)
+    results = _results_copy(tmp_path, 'traversal_dropout.json', edit)
+    with pytest.raises(ResultsError, match=r"traversal_dropout\.json: settings\[0\]\.models"
+                       r"\[\d\]\.buckets lacks the buckets \['0'\] of the baseline"):
+        report_plots.plot_traversal_dropout(results, str(tmp_path / 'figures'))
 
 
 def test_main_reports_a_missing_file_and_exits_2(tmp_path, capsys):

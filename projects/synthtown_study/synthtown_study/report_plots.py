@@ -15,7 +15,10 @@ seeds and command) and writes one PNG per plot to ``--out``:
 - ``depth_branches_latency.png``: mAP against the latency of each depth branch
   (``depth_branches.json``);
 - ``history.png``: the gain of AsyncDepth when the test samples' traversals may be any
-  drive (the paper's protocol) and when they are earlier drives only (``history.json``).
+  drive (the paper's protocol) and when they are earlier drives only (``history.json``);
+- ``traversal_dropout.png``: per setting, mAP against N_max and mAP per bucket of earlier
+  drives (past-only history) of the baseline, AsyncDepth and AsyncDepth trained with
+  traversal dropout (``traversal_dropout.json``).
 
 Every PNG is written to a temporary file in ``--out`` and renamed, so a plot on disk is
 complete or absent. A missing file, key or a value of the wrong type raises
@@ -35,14 +38,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 from asyncdepth_plugin.utils import atomic_write  # noqa: E402
 
 __all__ = ['ResultsError', 'load_results', 'plot_gain_by_range', 'plot_nmax',
-           'plot_localisation_noise', 'plot_depth_branches', 'plot_history', 'make_plots',
-           'main']
+           'plot_localisation_noise', 'plot_depth_branches', 'plot_history',
+           'plot_traversal_dropout', 'make_plots', 'main']
 
 COMPARISONS = 'detector_comparisons.json'
 NMAX = 'nmax.json'
 NOISE = 'localisation_noise.json'
 BRANCHES = 'depth_branches.json'
 HISTORY = 'history.json'
+DROPOUT = 'traversal_dropout.json'
 RANGE_METRICS = [('car_0_30', 'car 0-30 m'), ('car_30_50', 'car 30-50 m'),
                  ('pedestrian_0_50', 'pedestrian 0-50 m')]
 HISTORY_METRICS = [('mAP', 'mAP 0-50 m')] + RANGE_METRICS
@@ -327,11 +331,66 @@ def plot_history(results_dir: str, out_dir: str) -> str:
     return _save(fig, out_dir, 'history.png')
 
 
+def plot_traversal_dropout(results_dir: str, out_dir: str) -> str:
+    """Per setting (a row): mAP against N_max of every AsyncDepth model with the
+    baseline dashed, and mAP per bucket of earlier drives under past-only history (the
+    baseline's bars first, every model on the same samples)."""
+    top = load_results(results_dir, DROPOUT)
+    settings = top.entries('settings')
+    fig, axes = plt.subplots(len(settings), 2, figsize=(10.5, 4.1 * len(settings)),
+                             squeeze=False)
+    for (ax_n, ax_b), st in zip(axes, settings):
+        _checked(st, ['id', 'label', 'training_seeds', 'baseline', 'models'])
+        base = st.sub('baseline')
+        models = st.entries('models')
+        ax_n.axhline(base.num('mAP'), color='gray', linestyle='--', linewidth=1.0,
+                     label=f'baseline {base.num("mAP"):.2f}')
+        for mi, m in enumerate(models):
+            pts = sorted((p.num('n_max'), p.num('mAP')) for p in m.entries('n_max'))
+            ax_n.plot([x for x, _ in pts], [y for _, y in pts], 'o-', color=f'C{mi}',
+                      label=m.text('label'))
+        ax_n.set_xticks(sorted({p.num('n_max') for m in models for p in m.entries('n_max')}))
+        ax_n.set_xlabel('N_max (past traversals at test time; 0: none)')
+        ax_n.set_ylabel('mAP 0-50 m (%)')
+        ax_n.set_title(f'{st.text("label")}: N_max at test time', fontsize=9)
+        ax_n.grid(alpha=0.3)
+        ax_n.legend(fontsize=7)
+        buckets = base.entries('buckets')
+        names = [b.text('bucket') for b in buckets]
+        rows = [('baseline', [b.num('mAP') for b in buckets])]
+        for m in models:
+            got = {b.text('bucket'): b.num('mAP') for b in m.entries('buckets')}
+            missing = [n for n in names if n not in got]
+            if missing:
+                raise ResultsError(f'{top.path}: {m.where}.buckets lacks the buckets '
+                                   f'{missing} of the baseline')
+            rows.append((m.text('label'), [got[n] for n in names]))
+        width = 0.8 / len(rows)
+        for ri, (label, values) in enumerate(rows):
+            xs = [i + (ri - (len(rows) - 1) / 2) * width for i in range(len(names))]
+            ax_b.bar(xs, values, width, label=label,
+                     color='gray' if ri == 0 else f'C{ri - 1}', edgecolor='black',
+                     linewidth=0.4)
+        ax_b.set_xticks(range(len(names)))
+        ax_b.set_xticklabels([f"{n}\n({b.num('num_frames'):.0f} frames)"
+                              for n, b in zip(names, buckets)], fontsize=7)
+        ax_b.set_xlabel('earlier drives of the test sample\'s place (past-only history)')
+        ax_b.set_ylabel('mAP 0-50 m (%)')
+        ax_b.set_title(f'{st.text("label")}: by available history', fontsize=9)
+        ax_b.grid(axis='y', alpha=0.3)
+        ax_b.legend(fontsize=7)
+    fig.suptitle('Traversal dropout: AsyncDepth where the past is missing (one training '
+                 'seed per model)', fontsize=10)
+    fig.tight_layout()
+    return _save(fig, out_dir, 'traversal_dropout.png')
+
+
 def make_plots(results_dir: str, out_dir: str) -> List[str]:
     """Every plot of the report; returns the written paths."""
     return (plot_gain_by_range(results_dir, out_dir)
             + [plot_nmax(results_dir, out_dir), plot_localisation_noise(results_dir, out_dir),
-               plot_depth_branches(results_dir, out_dir), plot_history(results_dir, out_dir)])
+               plot_depth_branches(results_dir, out_dir), plot_history(results_dir, out_dir),
+               plot_traversal_dropout(results_dir, out_dir)])
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
