@@ -201,6 +201,11 @@ def _evaluate(name, cfg, ckpt, paths, stages, max_samples, frame_stride, progres
     return res
 
 
+def _spread(rows):
+    """The seed spread of rows of one config: the largest minus the smallest mAP."""
+    return max(r['mAP'] for r in rows) - min(r['mAP'] for r in rows)
+
+
 def _bootstrap(key, det, run, dumps, paths, stages, progress):
     """The mAP gain of ``run`` over the baseline ``det`` on the same test frames, with its
     paired bootstrap interval over test scenes (:data:`BOOTSTRAP`); cached in a stage
@@ -409,12 +414,10 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
             if any(v for v in by_history.values()):
                 buckets[key] = by_history
             by_run = {run: row for (run, _, _, _), row in zip(runs, rows)}
-            seeds = [by_run[det]] + [by_run[f'{det}-seed{s}'] for s in baseline_seeds]
             if baseline_seeds:
-                spreads[key] = max(r['mAP'] for r in seeds) - min(r['mAP'] for r in seeds)
+                spreads[key] = _spread([by_run[det]] + [by_run[f'{det}-seed{s}']
+                                                        for s in baseline_seeds])
             if asyncdepth_seeds:
-                ad_rows = [by_run[f'{det}-asyncdepth']] + [
-                    by_run[f'{det}-asyncdepth-seed{s}'] for s in asyncdepth_seeds]
                 per_seed = [intervals[key][f'{det}-asyncdepth']['gain']] + [
                     intervals[key][f'{det}-asyncdepth-seed{s}']['gain']
                     for s in asyncdepth_seeds]
@@ -422,8 +425,9 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                     seeds=[train_seed] + list(asyncdepth_seeds),
                     gains=per_seed,
                     mean_gain=(None if None in per_seed else sum(per_seed) / len(per_seed)),
-                    asyncdepth_spread=100 * (max(r['mAP'] for r in ad_rows)
-                                             - min(r['mAP'] for r in ad_rows)))
+                    asyncdepth_spread=100 * _spread(
+                        [by_run[f'{det}-asyncdepth']] + [by_run[f'{det}-asyncdepth-seed{s}']
+                                                         for s in asyncdepth_seeds]))
         if ablation_cells is None or len(ablation_cells):
             ablations[det] = run_ablation(
                 ad_cfg, ckpts[f'{det}-asyncdepth'], osp.join(paths['ablate'], det),
