@@ -185,6 +185,7 @@ def test_study_runs_the_lift_splat_pair(tmp_path, monkeypatch):
     assert any(not torch.equal(a0[k], a1[k]) for k in a0)
     sg = saved['seed_gains']['lss']
     assert sg['seeds'] == [0, 1] and len(sg['gains']) == 2
+    assert saved['units']['seed_gains'] == 'mAP points'
     assert sg['asyncdepth_spread'] == pytest.approx(
         100 * abs(res['rows']['lss'][1]['mAP'] - res['rows']['lss'][3]['mAP']))
     assert list(saved['gain_intervals']['lss']) == [

@@ -8,7 +8,12 @@ from asyncdepth_plugin.utils import atomic_write, dump_atomic
 from .comparison import format_comparison
 from .history_buckets import bucket_files, format_history_buckets
 
-__all__ = ['write_results']
+__all__ = ['write_results', 'UNITS']
+
+#: What the numbers of each ``results.json`` entry are.
+UNITS = dict(rows='metric fraction (0.0675 is 6.75 mAP)',
+             baseline_seed_spread='metric fraction, as rows',
+             gains='mAP points', gain_intervals='mAP points', seed_gains='mAP points')
 
 
 def write_results(out: str, world: dict, iters: Optional[int], train_seed: int,
@@ -23,7 +28,11 @@ def write_results(out: str, world: dict, iters: Optional[int], train_seed: int,
     gain (``paired_bootstrap_gain``); ``buckets``: per table, per run, the metric's
     ``by_history`` (a table and ``OUT/history_buckets_<table>.png``); ``seed_gains``: per
     table, the AsyncDepth gain of every training seed over the baseline of its seed, their
-    mean and the AsyncDepth seed spread."""
+    mean and the AsyncDepth seed spread.
+
+    Units in ``results.json`` (listed there under ``units``): ``rows`` and
+    ``baseline_seed_spread`` hold metric fractions (0.0675 is 6.75 mAP), as the metric
+    returns them; ``gains``, ``gain_intervals`` and ``seed_gains`` hold mAP points."""
     intervals, buckets, seed_gains = intervals or {}, buckets or {}, seed_gains or {}
     md = [f'# SynthTown study: preset {world["preset"]}, {world["format"]} layout, world '
           f'seed {world["seed"]}'
@@ -67,7 +76,7 @@ def write_results(out: str, world: dict, iters: Optional[int], train_seed: int,
                      seed_gains=seed_gains,
                      history_buckets=buckets, history_plots=plots,
                      ablation={d: a['json'] for d, a in ablations.items()},
-                     figures=figure_files), json_path)
+                     figures=figure_files, units=UNITS), json_path)
     atomic_write(md_path, lambda f: f.write(text.encode()))
     return dict(results=md_path, json=json_path, rows=rows_by_detector, gains=gains,
                 ablation={d: a['markdown'] for d, a in ablations.items()},
