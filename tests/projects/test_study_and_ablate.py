@@ -193,6 +193,10 @@ def test_study_runs_the_lift_splat_pair(tmp_path, monkeypatch):
     assert 'Gain per training seed' in open(res['results']).read()
     text = open(res['results']).read()
     assert 'lss-seed1@past' in text and 'past-only history' in text
+    # the second seed's bucket gains are over the baseline of its own seed
+    assert saved['history_bucket_baselines']['lss@past'] == {
+        'lss-asyncdepth-seed1@past': 'lss-seed1@past'}
+    assert 'gain over lss-seed1@past' in text
     assert osp.isfile(osp.join(out, 'train', 'lss-asyncdepth', 'iter_2.pth'))
     assert res['figures'] == []                # the pictures draw monocular samples only
     with pytest.raises(ValueError, match='baseline_seeds'):

@@ -18,25 +18,36 @@ def _pct(v: Optional[float]) -> str:
     return 'n/a' if v is None else f'{100 * v:.1f}'
 
 
-def format_history_buckets(by_run: Dict[str, dict], baseline: str) -> str:
+def format_history_buckets(by_run: Dict[str, dict], baseline: str,
+                           baselines: Optional[Dict[str, str]] = None) -> str:
     """A markdown table: one row per bucket of earlier drives, its frames, the baseline's
-    mAP, each other run's mAP and its gain over the baseline.
+    mAP, each other run's mAP and its gain over its baseline.
 
     Args:
         by_run (dict): run name -> the metric's ``by_history`` (bucket -> ``num_frames``,
-            ``mAP``, ...), the baseline among them.
-        baseline (str): The baseline's run name.
+            ``mAP``, ...), the baselines among them.
+        baseline (str): The baseline's run name (the first column; the baseline of every
+            run that ``baselines`` does not name).
+        baselines (dict, optional): run name -> the run its gain is over (an AsyncDepth
+            seed over the baseline of the same training seed); its column says so.
     """
+    baselines = dict(baselines or {})
+    for run, base in baselines.items():
+        if run not in by_run or base not in by_run:
+            raise KeyError(f'history buckets: no run {run if run not in by_run else base!r} '
+                           f'among {sorted(by_run)}')
     others = [r for r in by_run if r != baseline]
     head = ['earlier drives', 'test frames', f'{baseline} mAP'] + [
-        x for r in others for x in (f'{r} mAP', 'gain')]
+        x for r in others for x in (
+            f'{r} mAP', 'gain' if baselines.get(r, baseline) == baseline
+            else f'gain over {baselines[r]}')]
     lines = ['| ' + ' | '.join(head) + ' |', '| ' + ' | '.join('---' for _ in head) + ' |']
     for bucket, base in by_run[baseline].items():
         cells = [bucket, str(base['num_frames']), _pct(base['mAP'])]
         for r in others:
             v = by_run[r][bucket]['mAP']
-            gain = (None if v is None or base['mAP'] is None else
-                    f'{100 * (v - base["mAP"]):+.1f}')
+            ref = by_run[baselines.get(r, baseline)][bucket]['mAP']
+            gain = None if v is None or ref is None else f'{100 * (v - ref):+.1f}'
             cells += [_pct(v), gain or 'n/a']
         lines.append('| ' + ' | '.join(cells) + ' |')
     return '\n'.join(lines)

@@ -20,13 +20,16 @@ def write_results(out: str, world: dict, iters: Optional[int], train_seed: int,
                   options: dict, rows_by_detector: dict, gains: dict, ablations: dict,
                   figure_files: List[str], spreads: dict, intervals: Optional[dict] = None,
                   buckets: Optional[dict] = None,
-                  seed_gains: Optional[dict] = None) -> dict:
+                  seed_gains: Optional[dict] = None,
+                  bucket_baselines: Optional[dict] = None) -> dict:
     """Write ``OUT/results.md`` (the paper-layout tables, one per detector and test
     history) and ``OUT/results.json`` atomically; returns their paths and the rows.
 
     ``intervals``: per table, per AsyncDepth run, the paired bootstrap interval of its mAP
     gain (``paired_bootstrap_gain``); ``buckets``: per table, per run, the metric's
-    ``by_history`` (a table and ``OUT/history_buckets_<table>.png``); ``seed_gains``: per
+    ``by_history`` (a table and ``OUT/history_buckets_<table>.png``), each run's bucket gain
+    over the baseline that ``bucket_baselines`` (per table, run -> baseline run) names or
+    over the table's first row; ``seed_gains``: per
     table, the AsyncDepth gain of every training seed over the baseline of its seed, their
     mean and the AsyncDepth seed spread.
 
@@ -60,7 +63,8 @@ def write_results(out: str, world: dict, iters: Optional[int], train_seed: int,
         if det in buckets:
             md += ['mAP by the number of earlier drives of the test sample\'s place (the '
                    'same checkpoints and samples; bucket 0: a road without history):', '',
-                   format_history_buckets(buckets[det], rows[0]['labels'][0]), '',
+                   format_history_buckets(buckets[det], rows[0]['labels'][0],
+                                          (bucket_baselines or {}).get(det)), '',
                    f'Plot: `history_buckets_{det.replace("@", "_at_")}.png`', '']
         if det in ablations:
             md += [f'Test-time ablations: `{osp.relpath(ablations[det]["markdown"], out)}`',
@@ -75,6 +79,7 @@ def write_results(out: str, world: dict, iters: Optional[int], train_seed: int,
                      baseline_seed_spread=spreads, gain_intervals=intervals,
                      seed_gains=seed_gains,
                      history_buckets=buckets, history_plots=plots,
+                     history_bucket_baselines=bucket_baselines or {},
                      ablation={d: a['json'] for d, a in ablations.items()},
                      figures=figure_files, units=UNITS), json_path)
     atomic_write(md_path, lambda f: f.write(text.encode()))

@@ -367,7 +367,7 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
 
     rows_by_detector, ablations, figure_files, gains = {}, {}, [], {}
     all_ckpts, all_cfgs, spreads, intervals, buckets = {}, {}, {}, {}, {}
-    seed_gains = {}
+    seed_gains, bucket_baselines = {}, {}
     for det, (base_cfg, ad_cfg) in pairs.items():
         runs = [(f'{det}', base_cfg, {}, train_seed),
                 (f'{det}-asyncdepth', ad_cfg, {}, train_seed)]
@@ -413,6 +413,8 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                           zip(entries[history], rows)}
             if any(v for v in by_history.values()):
                 buckets[key] = by_history
+                bucket_baselines[key] = {_at(r, history): _at(b, history)
+                                         for r, b in base_of.items() if b != det}
             by_run = {run: row for (run, _, _, _), row in zip(runs, rows)}
             if baseline_seeds:
                 spreads[key] = _spread([by_run[det]] + [by_run[f'{det}-seed{s}']
@@ -441,6 +443,7 @@ def run_study(out: str, preset: str = 'demo', fmt: str = 'lyft', seed: int = 0,
                 out_dir=osp.join(paths['figures'], det), num=figures)
     res = write_results(out, world, iters, train_seed, options, rows_by_detector, gains,
                          ablations, figure_files, spreads, intervals=intervals,
-                         buckets=buckets, seed_gains=seed_gains)
+                         buckets=buckets, seed_gains=seed_gains,
+                         bucket_baselines=bucket_baselines)
     res.update(checkpoints=all_ckpts, configs=all_cfgs)
     return res
