@@ -379,8 +379,8 @@ def plot_traversal_dropout(results_dir: str, out_dir: str) -> str:
         ax_b.set_title(f'{st.text("label")}: by available history', fontsize=9)
         ax_b.grid(axis='y', alpha=0.3)
         ax_b.legend(fontsize=7)
-    fig.suptitle('Traversal dropout: AsyncDepth where the past is missing (one training '
-                 'seed per model)', fontsize=10)
+    fig.suptitle('Traversal dropout: AsyncDepth where the past is missing (the first '
+                 'training seed of every model)', fontsize=10)
     fig.tight_layout()
     return _save(fig, out_dir, 'traversal_dropout.png')
 
