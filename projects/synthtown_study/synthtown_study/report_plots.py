@@ -378,7 +378,10 @@ def plot_traversal_dropout(results_dir: str, out_dir: str) -> str:
         ax_b.set_ylabel('mAP 0-50 m (%)')
         ax_b.set_title(f'{st.text("label")}: by available history', fontsize=9)
         ax_b.grid(axis='y', alpha=0.3)
-        ax_b.legend(fontsize=7)
+        # headroom above the bars for the legend
+        ax_b.set_ylim(0, 1.4 * max((v for _, vals in rows for v in vals if v is not None),
+                                    default=1.0))
+        ax_b.legend(fontsize=7, loc='upper left', ncol=2)
     fig.suptitle('Traversal dropout: AsyncDepth where the past is missing (the first '
                  'training seed of every model)', fontsize=10)
     fig.tight_layout()
