@@ -313,8 +313,12 @@ Models:
       Iterations: 3000
       Batch Size: 4
       Baseline: projects/synthtown_study/configs/fcos3d/fcos3d_r18-scratch_fpn_head-gn-ctr32_1xb4-3000it_synthtown-lyft-2cls-mono3d.py
-      Report: not measured yet
-    Results: []
+      Report: C18
+    Results:
+      - Task: 3D Object Detection
+        Dataset: SynthTown, Lyft layout, world 0
+        Metrics:
+          mAP: 7.76
 
   - Name: fcos3d-asyncdepth-tdrop30_r18-scratch_fpn_head-gn-ctr32_1xb4-3000it_synthtown-lyft-2cls-mono3d
     In Collection: SynthTown study
