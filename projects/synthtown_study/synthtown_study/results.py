@@ -31,12 +31,10 @@ def write_results(out: str, world: dict, iters: Optional[int], train_seed: int,
     over the baseline that ``bucket_baselines`` (per table, run -> baseline run) names or
     over the table's first row; ``seed_gains``: per
     table, the AsyncDepth gain of every training seed over the baseline of its seed, their
-    mean and the AsyncDepth seed spread.
-
-    Units in ``results.json`` (listed there under ``units``): ``rows`` and
-    ``baseline_seed_spread`` hold metric fractions (0.0675 is 6.75 mAP), as the metric
-    returns them; ``gains``, ``gain_intervals`` and ``seed_gains`` hold mAP points."""
+    mean and the AsyncDepth seed spread. ``results.json`` names the unit of each entry
+    under ``units`` (``UNITS``)."""
     intervals, buckets, seed_gains = intervals or {}, buckets or {}, seed_gains or {}
+    bucket_baselines = bucket_baselines or {}
     md = [f'# SynthTown study: preset {world["preset"]}, {world["format"]} layout, world '
           f'seed {world["seed"]}'
           + (f', {world["drives"]} drives a route' if 'drives' in world else ''), '',
@@ -64,7 +62,7 @@ def write_results(out: str, world: dict, iters: Optional[int], train_seed: int,
             md += ['mAP by the number of earlier drives of the test sample\'s place (the '
                    'same checkpoints and samples; bucket 0: a road without history):', '',
                    format_history_buckets(buckets[det], rows[0]['labels'][0],
-                                          (bucket_baselines or {}).get(det)), '',
+                                          bucket_baselines.get(det)), '',
                    f'Plot: `history_buckets_{det.replace("@", "_at_")}.png`', '']
         if det in ablations:
             md += [f'Test-time ablations: `{osp.relpath(ablations[det]["markdown"], out)}`',
@@ -79,7 +77,7 @@ def write_results(out: str, world: dict, iters: Optional[int], train_seed: int,
                      baseline_seed_spread=spreads, gain_intervals=intervals,
                      seed_gains=seed_gains,
                      history_buckets=buckets, history_plots=plots,
-                     history_bucket_baselines=bucket_baselines or {},
+                     history_bucket_baselines=bucket_baselines,
                      ablation={d: a['json'] for d, a in ablations.items()},
                      figures=figure_files, units=UNITS), json_path)
     atomic_write(md_path, lambda f: f.write(text.encode()))
