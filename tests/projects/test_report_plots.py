@@ -128,3 +128,41 @@ def test_a_failed_write_keeps_the_previous_png(tmp_path, monkeypatch):
         report_plots.plot_nmax(RESULTS, str(out))
     assert (out / 'nmax.png').read_bytes() == before
     assert set(os.listdir(out)) == PLOTS
+
+
+def test_a_model_keeps_its_colour_in_every_setting_row(tmp_path, monkeypatch):
+    """The dropout 0.15 model is third in one setting and second in the other: its line
+    and its bars have one colour in both rows, and no two models share one."""
+    import matplotlib.axes
+    seen = {}
+    real_plot, real_bar = matplotlib.axes.Axes.plot, matplotlib.axes.Axes.bar
+
+    def record(kind, real):
+        def wrapped(self, *args, **kwargs):
+            if kwargs.get('label') and kwargs['label'] != 'baseline':
+                seen.setdefault((kind, kwargs['label']), set()).add(kwargs['color'])
+            return real(self, *args, **kwargs)
+        return wrapped
+
+    monkeypatch.setattr(matplotlib.axes.Axes, 'plot', record('line', real_plot))
+    monkeypatch.setattr(matplotlib.axes.Axes, 'bar', record('bar', real_bar))
+
+    def edit(data):
+        first = data['settings'][0]
+        second = json.loads(json.dumps(first))
+        second['id'], second['label'] = 'other', 'another setting'
+        second['models'] = [m for m in second['models']
+                            if m['traversal_dropout'] in (0.0, 0.15)]
+        data['settings'] = [first, second]
+    results = _results_copy(tmp_path, 'traversal_dropout.json', edit)
+    report_plots.plot_traversal_dropout(results, str(tmp_path / 'figures'))
+    labels = {label for _, label in seen}
+    assert 'AsyncDepth, traversal dropout 0.15' in labels and len(labels) >= 3
+    colour = {}
+    for (kind, label), colours in seen.items():
+        assert len(colours) == 1, (kind, label, colours)
+        colour.setdefault(label, set()).update(colours)
+    assert all(len(c) == 1 for c in colour.values())
+    assert len({next(iter(c)) for c in colour.values()}) == len(colour)
+    assert report_plots.model_colours([['a', 'b', 'c'], ['a', 'c']]) == {
+        'a': 'C0', 'b': 'C1', 'c': 'C2'}

@@ -39,7 +39,7 @@ from asyncdepth_plugin.utils import atomic_write  # noqa: E402
 
 __all__ = ['ResultsError', 'load_results', 'plot_gain_by_range', 'plot_nmax',
            'plot_localisation_noise', 'plot_depth_branches', 'plot_history',
-           'plot_traversal_dropout', 'make_plots', 'main']
+           'plot_traversal_dropout', 'model_colours', 'make_plots', 'main']
 
 COMPARISONS = 'detector_comparisons.json'
 NMAX = 'nmax.json'
@@ -331,6 +331,16 @@ def plot_history(results_dir: str, out_dir: str) -> str:
     return _save(fig, out_dir, 'history.png')
 
 
+def model_colours(labels_per_row: Sequence[Sequence[str]]) -> Dict[str, str]:
+    """One matplotlib colour per model label, the same in every row of a figure, in the
+    order the labels first appear (a row without a model does not shift the others)."""
+    colours: Dict[str, str] = {}
+    for labels in labels_per_row:
+        for label in labels:
+            colours.setdefault(label, f'C{len(colours)}')
+    return colours
+
+
 def plot_traversal_dropout(results_dir: str, out_dir: str) -> str:
     """Per setting (a row): mAP against N_max of every AsyncDepth model with the
     baseline dashed, and mAP per bucket of earlier drives under past-only history (the
@@ -339,16 +349,18 @@ def plot_traversal_dropout(results_dir: str, out_dir: str) -> str:
     settings = top.entries('settings')
     fig, axes = plt.subplots(len(settings), 2, figsize=(10.5, 4.1 * len(settings)),
                              squeeze=False)
+    colours = model_colours([[m.text('label') for m in st.entries('models')]
+                             for st in settings])
     for (ax_n, ax_b), st in zip(axes, settings):
         _checked(st, ['id', 'label', 'training_seeds', 'baseline', 'models'])
         base = st.sub('baseline')
         models = st.entries('models')
         ax_n.axhline(base.num('mAP'), color='gray', linestyle='--', linewidth=1.0,
                      label=f'baseline {base.num("mAP"):.2f}')
-        for mi, m in enumerate(models):
+        for m in models:
             pts = sorted((p.num('n_max'), p.num('mAP')) for p in m.entries('n_max'))
-            ax_n.plot([x for x, _ in pts], [y for _, y in pts], 'o-', color=f'C{mi}',
-                      label=m.text('label'))
+            ax_n.plot([x for x, _ in pts], [y for _, y in pts], 'o-',
+                      color=colours[m.text('label')], label=m.text('label'))
         ax_n.set_xticks(sorted({p.num('n_max') for m in models for p in m.entries('n_max')}))
         ax_n.set_xlabel('N_max (past traversals at test time; 0: none)')
         ax_n.set_ylabel('mAP 0-50 m (%)')
@@ -369,7 +381,7 @@ def plot_traversal_dropout(results_dir: str, out_dir: str) -> str:
         for ri, (label, values) in enumerate(rows):
             xs = [i + (ri - (len(rows) - 1) / 2) * width for i in range(len(names))]
             ax_b.bar(xs, values, width, label=label,
-                     color='gray' if ri == 0 else f'C{ri - 1}', edgecolor='black',
+                     color='gray' if ri == 0 else colours[label], edgecolor='black',
                      linewidth=0.4)
         ax_b.set_xticks(range(len(names)))
         ax_b.set_xticklabels([f"{n}\n({b.num('num_frames'):.0f} frames)"
