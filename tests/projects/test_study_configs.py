@@ -36,6 +36,9 @@ RUNS = {
     f'asyncdepth/fcos3d-asyncdepth-tdrop30_{FB}_1xb4-1600it_synthtown-lyft-2cls-mono3d.py':
         (f'asyncdepth/fcos3d-asyncdepth_{FCOS_LYFT}',
          dict(TWO, max_iters=1600, **COMPACT, traversal_dropout=0.3)),
+    f'asyncdepth/fcos3d-asyncdepth-tdrop15_{FB}_1xb4-1600it_synthtown-lyft-2cls-mono3d.py':
+        (f'asyncdepth/fcos3d-asyncdepth_{FCOS_LYFT}',
+         dict(TWO, max_iters=1600, **COMPACT, traversal_dropout=0.15)),
     f'fcos3d/fcos3d_{FB}-ctr32_1xb4-3000it_synthtown-lyft-2cls-mono3d.py':
         (f'fcos3d/fcos3d_{FCOS_LYFT}', dict(TWO, **CTR)),
     f'fcos3d/fcos3d_{FB}-ctr32_1xb4-6000it_synthtown-lyft-2cls-mono3d.py':

@@ -42,7 +42,7 @@ Models:
       Training Data: SynthTown (Lyft layout)
       Iterations: 1600
       Batch Size: 4
-      Report: C1 (make demo), C17 (past-only test history)
+      Report: C1 (make demo), C17 (past-only test history), C18 (rerun with two training seeds)
     Results:
       - Task: 3D Object Detection
         Dataset: SynthTown, Lyft layout, world 0
@@ -236,7 +236,7 @@ Models:
       Iterations: 1600
       Batch Size: 4
       Baseline: projects/synthtown_study/configs/fcos3d/fcos3d_r18-scratch_fpn_head-gn_1xb4-1600it_synthtown-lyft-2cls-mono3d.py
-      Report: C1 (make demo), C17 (past-only test history)
+      Report: C1 (make demo), C17 (past-only test history), C18 (rerun with two training seeds)
     Results:
       - Task: 3D Object Detection
         Dataset: SynthTown, Lyft layout, world 0
@@ -345,6 +345,21 @@ Models:
       Baseline: projects/synthtown_study/configs/fcos3d/fcos3d_r18-scratch_fpn_head-gn_1xb4-1600it_synthtown-lyft-2cls-mono3d.py
       Report: not measured yet
     Results: []
+
+  - Name: fcos3d-asyncdepth-tdrop15_r18-scratch_fpn_head-gn_1xb4-1600it_synthtown-lyft-2cls-mono3d
+    In Collection: SynthTown study
+    Config: projects/synthtown_study/configs/asyncdepth/fcos3d-asyncdepth-tdrop15_r18-scratch_fpn_head-gn_1xb4-1600it_synthtown-lyft-2cls-mono3d.py
+    Metadata:
+      Training Data: SynthTown (Lyft layout)
+      Iterations: 1600
+      Batch Size: 4
+      Baseline: projects/synthtown_study/configs/fcos3d/fcos3d_r18-scratch_fpn_head-gn_1xb4-1600it_synthtown-lyft-2cls-mono3d.py
+      Report: C18
+    Results:
+      - Task: 3D Object Detection
+        Dataset: SynthTown, Lyft layout, world 0
+        Metrics:
+          mAP: 3.64
 
   - Name: fcos3d-asyncdepth-dc128_r18-scratch_fpn_head-gn-ctr32_1xb4-3000it_synthtown-lyft-2cls-mono3d
     In Collection: SynthTown study
