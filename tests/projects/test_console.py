@@ -1,13 +1,16 @@
 """The study's console: a Runner built through quiet_runner prints nothing while it is built
 or trains (its log file holds the config and every logger line), and the progress bar
 counts the iterations trained."""
+import io
+import logging
 import os.path as osp
 
 from conftest import SMOKE_R18
 from mmengine.config import Config
 from mmengine.runner import Runner
 
-from projects.synthtown_study.synthtown_study.console import TrainProgressHook, quiet_runner
+from projects.synthtown_study.synthtown_study.console import (TrainProgressHook, console_warnings_only,
+                                                              quiet_runner)
 
 
 def test_a_quiet_runner_trains_with_one_progress_bar(tmp_path, capsys):
@@ -34,3 +37,24 @@ def test_a_quiet_runner_trains_with_one_progress_bar(tmp_path, capsys):
     assert log_file.startswith(cfg.work_dir) and osp.isfile(log_file)
     log = open(log_file).read()
     assert 'Config:' in log and 'Iter(train) [3/3]' in log    # the full log, in the file
+
+
+def test_a_console_handler_on_a_closed_stream_is_rebound_to_the_console_of_now(capsys):
+    """A logger built under an earlier captured console keeps a handler on that (closed)
+    stream; rebinding it must not flush the closed stream, and its warnings reach the
+    console of now while its INFO lines do not."""
+    logger = logging.getLogger('asyncdepth-test-closed-console')
+    logger.setLevel(logging.INFO)
+    before = io.TextIOWrapper(io.BytesIO())                  # as pytest's capture
+    handler = logging.StreamHandler(before)
+    logger.addHandler(handler)
+    before.close()
+    try:
+        console_warnings_only(logger)
+        logger.info('an info line')
+        logger.warning('a warning line')
+        out = capsys.readouterr().out
+        assert 'a warning line' in out and 'an info line' not in out
+        assert handler.level == logging.WARNING
+    finally:
+        logger.removeHandler(handler)

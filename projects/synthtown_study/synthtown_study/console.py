@@ -30,10 +30,14 @@ def _not_a_deprecation_notice(record: logging.LogRecord) -> bool:
 def console_warnings_only(logger: logging.Logger) -> None:
     """Console handlers of ``logger`` show warnings and errors only, without the stack's
     deprecation notices (its log file keeps everything); they write to the console of now
-    (``sys.stdout``)."""
+    (``sys.stdout``), also when the stream they had is closed (a captured console of
+    before)."""
     for handler in logger.handlers:
         if type(handler) is logging.StreamHandler:          # not a FileHandler
-            handler.setStream(sys.stdout)
+            if getattr(handler.stream, 'closed', False):
+                handler.stream = sys.stdout                   # setStream would flush it
+            else:
+                handler.setStream(sys.stdout)
             handler.setLevel(logging.WARNING)
             if _not_a_deprecation_notice not in handler.filters:
                 handler.addFilter(_not_a_deprecation_notice)
