@@ -319,6 +319,10 @@ Models:
         Dataset: SynthTown, Lyft layout, world 0
         Metrics:
           mAP: 7.76
+      - Task: 3D Object Detection
+        Dataset: SynthTown, Lyft layout, world 1
+        Metrics:
+          mAP: 6.31
 
   - Name: fcos3d-asyncdepth-tdrop30_r18-scratch_fpn_head-gn-ctr32_1xb4-3000it_synthtown-lyft-2cls-mono3d
     In Collection: SynthTown study
