@@ -9,8 +9,11 @@ from conftest import SMOKE_R18
 from mmengine.config import Config
 from mmengine.runner import Runner
 
-from projects.synthtown_study.synthtown_study.console import (TrainProgressHook, console_warnings_only,
-                                                              quiet_runner)
+from projects.synthtown_study.synthtown_study.console import (
+    TrainProgressHook,
+    console_warnings_only,
+    quiet_runner,
+)
 
 
 def test_a_quiet_runner_trains_with_one_progress_bar(tmp_path, capsys):
